@@ -1,0 +1,105 @@
+//! The `detumble` command-line tool. Parses arguments, calls the library crates, prints
+//! results. Input errors (bad model, bad state file) exit with code 2 and one line on stderr;
+//! anything else that fails exits with code 1.
+#![forbid(unsafe_code)]
+
+mod bench;
+
+use clap::{Parser, Subcommand};
+use detumble_io::LoadError;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "detumble",
+    version,
+    about = "Free-flying space robot detumbling a tumbling satellite"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Evaluate every quantity of the paper's eqs. 1-8 for one state and print JSON.
+    Inspect {
+        /// Chaser URDF (root link = base).
+        #[arg(long)]
+        model: PathBuf,
+        /// Link that marks the end tip (adds J_b, J_m, J*, H*, c*, x_gh_dot, tip pose).
+        #[arg(long)]
+        tip: Option<String>,
+        /// State JSON: R0, quat_wxyz, q, v0, w0, qd [, tau, F_h, F0, N0].
+        #[arg(long)]
+        state: PathBuf,
+    },
+    /// Time the dynamics of a model in-process on random states; prints JSON of median ns/call.
+    BenchDynamics {
+        /// Chaser URDF.
+        #[arg(long)]
+        model: PathBuf,
+        /// End-tip link (needed for the generalized quantities).
+        #[arg(long)]
+        tip: Option<String>,
+        /// Calls per timing sample.
+        #[arg(long, default_value_t = 20_000)]
+        iters: usize,
+    },
+}
+
+enum Failure {
+    Input(LoadError),
+    Other(anyhow::Error),
+}
+
+impl From<LoadError> for Failure {
+    fn from(e: LoadError) -> Self {
+        Failure::Input(e)
+    }
+}
+
+fn inspect(
+    model: &std::path::Path,
+    tip: Option<&str>,
+    state: &std::path::Path,
+) -> Result<(), Failure> {
+    let m = detumble_io::urdf::load_chaser(model, tip)?;
+    let file = state.display().to_string();
+    let text = std::fs::read_to_string(state).map_err(|e| LoadError::Read {
+        file: file.clone(),
+        reason: e.to_string(),
+    })?;
+    let (s, loads) = detumble_io::inspect::parse_state(&text, &file, &m)?;
+    let report = detumble_io::inspect::report(&m, &s, &loads)
+        .map_err(|e| Failure::Other(anyhow::anyhow!(e)))?;
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&report).map_err(|e| Failure::Other(e.into()))?
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Inspect { model, tip, state } => inspect(&model, tip.as_deref(), &state),
+        Command::BenchDynamics { model, tip, iters } => {
+            detumble_io::urdf::load_chaser(&model, tip.as_deref())
+                .map_err(Failure::from)
+                .map(|m| println!("{}", bench::run(&m, iters)))
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(e)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Other(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

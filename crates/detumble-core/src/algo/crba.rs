@@ -1,0 +1,100 @@
+//! The inertia matrix H of eq. 1 by a composite-rigid-body pass in inertial coordinates about
+//! the base CoM. Needs poses ([`super::kinematics::forward_kinematics`]); writes `data.h`, the
+//! motion subspaces, and the base-block structure (`mass_total`, `r_bg_w`, `i_g_inv_w`) that
+//! [`super::generalized::hb_solve`] uses.
+//!
+//! Column j of H is the momentum of the composite body "j+1..n" moving with unit rate of joint j,
+//! as a wrench about r_b; its base part is H_bm's column, and its pairing with joint i's motion
+//! subspace gives H_m[i][j]. The base block is the composite of every body (SpaceDyn `calc_hh`).
+
+use crate::data::ChaserData;
+use crate::math::skew;
+use crate::model::{ChaserModel, JointKind};
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+/// Momentum `[linear; angular about r_b]` of a composite (mass m, first moment h about r_b,
+/// inertia i about r_b) moving with twist `s = [v; ω]` at r_b.
+#[inline]
+fn composite_momentum(
+    m: f64,
+    h: &Vector3<f64>,
+    i: &Matrix3<f64>,
+    s: &Vector6<f64>,
+) -> Vector6<f64> {
+    let v = s.fixed_rows::<3>(0).into_owned();
+    let w = s.fixed_rows::<3>(3).into_owned();
+    let lin = m * v - h.cross(&w);
+    let ang = h.cross(&v) + i * w;
+    Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+}
+
+/// Fills `data.h` = [[H_b, H_bm], [H_bmᵀ, H_m]] (symmetric, both triangles).
+pub fn crba(model: &ChaserModel, data: &mut ChaserData) {
+    let n = model.n();
+    let rb = data.com_w[0];
+    // Composite mass properties, tip to base, about the base CoM.
+    let mut m_acc = 0.0;
+    let mut h_acc = Vector3::zeros();
+    let mut i_acc = Matrix3::zeros();
+    for k in (0..=n).rev() {
+        let m = model.body(k).mass;
+        let s = data.com_w[k] - rb;
+        let sx = skew(&s);
+        m_acc += m;
+        h_acc += m * s;
+        i_acc += data.inertia_w[k] - m * sx * sx;
+        data.comp_mass[k] = m_acc;
+        data.comp_moment[k] = h_acc;
+        data.comp_inertia[k] = i_acc;
+    }
+    // Motion subspaces at r_b.
+    for (j, joint) in model.joints.iter().enumerate() {
+        let e = data.axis_w[j];
+        data.subspace[j] = match joint.kind {
+            JointKind::Revolute => {
+                let v = (data.origin_w[j + 1] - rb).cross(&e);
+                Vector6::new(v.x, v.y, v.z, e.x, e.y, e.z)
+            }
+            JointKind::Prismatic => Vector6::new(e.x, e.y, e.z, 0.0, 0.0, 0.0),
+        };
+    }
+    // Base block.
+    let m_tot = data.comp_mass[0];
+    let h0 = data.comp_moment[0];
+    let hx = skew(&h0);
+    for r in 0..3 {
+        for c in 0..3 {
+            data.h[(r, c)] = if r == c { m_tot } else { 0.0 };
+            data.h[(r, c + 3)] = -hx[(r, c)];
+            data.h[(r + 3, c)] = hx[(r, c)];
+            data.h[(r + 3, c + 3)] = data.comp_inertia[0][(r, c)];
+        }
+    }
+    // Joint columns.
+    for j in 0..n {
+        let k = j + 1;
+        let f = composite_momentum(
+            data.comp_mass[k],
+            &data.comp_moment[k],
+            &data.comp_inertia[k],
+            &data.subspace[j],
+        );
+        for r in 0..6 {
+            data.h[(r, 6 + j)] = f[r];
+            data.h[(6 + j, r)] = f[r];
+        }
+        // Only joints 0..=j move composite k, so H_m[i][j] = S_i · f for i <= j.
+        for i in 0..=j {
+            let v = data.subspace[i].dot(&f);
+            data.h[(6 + i, 6 + j)] = v;
+            data.h[(6 + j, 6 + i)] = v;
+        }
+    }
+    // Structure of H_b for its closed-form inverse (see generalized::hb_solve).
+    let g = h0 / m_tot;
+    let gx = skew(&g);
+    let i_g = data.comp_inertia[0] + m_tot * gx * gx;
+    data.mass_total = m_tot;
+    data.r_bg_w = g;
+    data.i_g_inv_w = i_g.try_inverse().unwrap_or_else(Matrix3::zeros);
+}

@@ -1,0 +1,97 @@
+//! The generalized Jacobian J* (eq. 3), the drift term x_gh-dot (eqs. 4-5), the generalized
+//! inertia H* (eq. 7) and velocity term c* (eq. 8). Needs H, c and the tip Jacobian; writes the
+//! generalized fields of the data.
+//!
+//! `H_b⁻¹` is never formed by a general 6 x 6 factorisation: `H_b = Tᵀ diag(M E₃, I_g) T` with
+//! `T = [[E₃, -[r_bg×]], [0, E₃]]` (shift from the base CoM to the system CoM), so a solve is two
+//! cross products and one 3 x 3 product with `I_g⁻¹` ([`hb_solve`]).
+
+use crate::data::ChaserData;
+use crate::model::ChaserModel;
+use crate::state::ChaserState;
+use nalgebra::{Vector3, Vector6};
+
+/// `x = H_b⁻¹ b` from the structure stored by [`super::crba::crba`].
+#[inline]
+pub fn hb_solve(data: &ChaserData, b: &Vector6<f64>) -> Vector6<f64> {
+    let g = data.r_bg_w;
+    let b_lin = Vector3::new(b[0], b[1], b[2]);
+    let b_ang = Vector3::new(b[3], b[4], b[5]);
+    // y = T⁻ᵀ b, z = D⁻¹ y, x = T⁻¹ z.
+    let y_ang = b_ang - g.cross(&b_lin);
+    let z_lin = b_lin / data.mass_total;
+    let z_ang = data.i_g_inv_w * y_ang;
+    let x_lin = z_lin + g.cross(&z_ang);
+    Vector6::new(x_lin.x, x_lin.y, x_lin.z, z_ang.x, z_ang.y, z_ang.z)
+}
+
+/// Fills `hb_inv_hbm` (H_b⁻¹ H_bm). Needs `data.h` from CRBA.
+pub fn hb_inv_hbm(model: &ChaserModel, data: &mut ChaserData) {
+    for j in 0..model.n() {
+        let col = data.h.fixed_view::<6, 1>(0, 6 + j).into_owned();
+        let x = hb_solve(data, &col);
+        data.hb_inv_hbm.set_column(j, &x);
+    }
+}
+
+/// Fills `h_star` = H_m - H_bmᵀ H_b⁻¹ H_bm (both triangles). Needs [`hb_inv_hbm`].
+pub fn h_star(model: &ChaserModel, data: &mut ChaserData) {
+    let n = model.n();
+    for j in 0..n {
+        for i in 0..=j {
+            let mut s = data.h[(6 + i, 6 + j)];
+            for r in 0..6 {
+                s -= data.h[(r, 6 + i)] * data.hb_inv_hbm[(r, j)];
+            }
+            data.h_star[(i, j)] = s;
+            data.h_star[(j, i)] = s;
+        }
+    }
+}
+
+/// Fills J*, H*, c* and x_gh-dot. Needs CRBA, bias and the tip Jacobian of this state.
+pub fn generalized(model: &ChaserModel, data: &mut ChaserData, state: &ChaserState) {
+    let n = model.n();
+    hb_inv_hbm(model, data);
+    h_star(model, data);
+    let c_b = data.bias.fixed_rows::<6>(0).into_owned();
+    let hb_inv_cb = hb_solve(data, &c_b);
+    for j in 0..n {
+        let mut s = data.bias[6 + j];
+        for r in 0..6 {
+            s -= data.h[(r, 6 + j)] * hb_inv_cb[r];
+        }
+        data.c_star[j] = s;
+    }
+    // J* = J_m - J_b (H_b⁻¹ H_bm).
+    for j in 0..n {
+        for r in 0..6 {
+            let mut s = data.j_tip[(r, 6 + j)];
+            for k in 0..6 {
+                s -= data.j_tip[(r, k)] * data.hb_inv_hbm[(k, j)];
+            }
+            data.j_star[(r, j)] = s;
+        }
+    }
+    // x_gh-dot = J_b H_b⁻¹ [P; L_b], with [P; L_b] = H_b x_b-dot + H_bm qd. Since
+    // H_b⁻¹ H_b x_b-dot = x_b-dot, this is J_b (x_b-dot + H_b⁻¹ H_bm qd).
+    let mut xb = Vector6::new(
+        state.v_b_w.x,
+        state.v_b_w.y,
+        state.v_b_w.z,
+        state.omega_b_w.x,
+        state.omega_b_w.y,
+        state.omega_b_w.z,
+    );
+    for j in 0..n {
+        for r in 0..6 {
+            xb[r] += data.hb_inv_hbm[(r, j)] * state.qd[j];
+        }
+    }
+    let jb = data.j_tip.fixed_view::<6, 6>(0, 0);
+    data.x_gh_dot = if model.tip.is_some() {
+        jb * xb
+    } else {
+        Vector6::zeros()
+    };
+}

@@ -1,0 +1,67 @@
+//! Forward kinematics (body poses, joint axes, tip frame, inertias in the inertial frame) and
+//! body velocities. Reads the state; writes the pose and velocity fields of [`ChaserData`].
+
+use crate::data::ChaserData;
+use crate::math::axis_rotation_sc;
+use crate::model::{ChaserModel, JointKind};
+use crate::state::ChaserState;
+
+/// Poses of all bodies, joint axes, CoMs, world inertias and the tip frame.
+pub fn forward_kinematics(model: &ChaserModel, data: &mut ChaserData, state: &ChaserState) {
+    let r0 = *state.quat_b_w.to_rotation_matrix().matrix();
+    data.rot_w[0] = r0;
+    // The state holds the base CoM; the base frame origin sits at -com from it.
+    data.origin_w[0] = state.r_b_w - r0 * model.base.com;
+    data.com_w[0] = state.r_b_w;
+    data.inertia_w[0] = r0 * model.base.inertia * r0.transpose();
+    for (j, joint) in model.joints.iter().enumerate() {
+        let parent_rot = data.rot_w[j];
+        let r_joint = parent_rot * joint.parent_rot;
+        let mut origin = data.origin_w[j] + parent_rot * joint.parent_pos;
+        let axis_w = r_joint * joint.axis;
+        let qj = state.q[j];
+        let rot = match joint.kind {
+            JointKind::Revolute => {
+                let (s, c) = qj.sin_cos();
+                r_joint * axis_rotation_sc(&joint.axis, s, c)
+            }
+            JointKind::Prismatic => {
+                origin += axis_w * qj;
+                r_joint
+            }
+        };
+        let k = j + 1;
+        data.axis_w[j] = axis_w;
+        data.rot_w[k] = rot;
+        data.origin_w[k] = origin;
+        data.com_w[k] = origin + rot * joint.body.com;
+        data.inertia_w[k] = rot * joint.body.inertia * rot.transpose();
+    }
+    if let Some(tip) = &model.tip {
+        let r = data.rot_w[tip.body];
+        data.tip_pos_w = data.origin_w[tip.body] + r * tip.pos;
+        data.tip_rot_w = r * tip.rot;
+    }
+}
+
+/// Angular velocity and origin/CoM velocities of every body. Needs [`forward_kinematics`].
+pub fn velocities(model: &ChaserModel, data: &mut ChaserData, state: &ChaserState) {
+    let w0 = state.omega_b_w;
+    data.omega_w[0] = w0;
+    data.v_com_w[0] = state.v_b_w;
+    data.v_origin_w[0] = state.v_b_w + w0.cross(&(data.origin_w[0] - state.r_b_w));
+    for (j, joint) in model.joints.iter().enumerate() {
+        let k = j + 1;
+        let wp = data.omega_w[j];
+        let d = data.origin_w[k] - data.origin_w[j];
+        let mut v = data.v_origin_w[j] + wp.cross(&d);
+        let mut w = wp;
+        match joint.kind {
+            JointKind::Revolute => w += data.axis_w[j] * state.qd[j],
+            JointKind::Prismatic => v += data.axis_w[j] * state.qd[j],
+        }
+        data.omega_w[k] = w;
+        data.v_origin_w[k] = v;
+        data.v_com_w[k] = v + w.cross(&(data.com_w[k] - data.origin_w[k]));
+    }
+}

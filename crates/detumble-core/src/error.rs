@@ -1,0 +1,55 @@
+//! Typed errors of the physics core. Messages name the element (body or joint) and the reason;
+//! the file that held the element is added by the loader (detumble-io), which knows it.
+
+use thiserror::Error;
+
+/// Why a chaser or target model is not physically valid.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// Mass zero, negative or not finite.
+    #[error("link '{body}': mass must be positive and finite, got {mass}")]
+    NonPositiveMass {
+        /// Body (link) name.
+        body: String,
+        /// The offending value, kg.
+        mass: f64,
+    },
+    /// Inertia tensor not symmetric positive definite.
+    #[error(
+        "link '{body}': inertia is not positive definite (principal moments {moments:?} kg m^2)"
+    )]
+    InertiaNotPositiveDefinite {
+        /// Body (link) name.
+        body: String,
+        /// Principal moments found.
+        moments: [f64; 3],
+    },
+    /// Principal moments violate `I_a ≤ I_b + I_c` (no real mass distribution has them).
+    #[error(
+        "link '{body}': inertia violates the triangle inequality (principal moments {moments:?} kg m^2)"
+    )]
+    InertiaTriangleInequality {
+        /// Body (link) name.
+        body: String,
+        /// Principal moments found.
+        moments: [f64; 3],
+    },
+    /// Joint axis of (near) zero length.
+    #[error("joint '{joint}': axis has zero length")]
+    ZeroAxis {
+        /// Joint name.
+        joint: String,
+    },
+    /// A number that must be finite is NaN or infinite.
+    #[error("{element}: field '{field}' is not finite")]
+    NonFinite {
+        /// Element (`link 'x'`, `joint 'y'`).
+        element: String,
+        /// Field name.
+        field: String,
+    },
+    /// The requested tip body does not exist.
+    #[error("tip: no body with index {0}")]
+    UnknownTipBody(usize),
+}

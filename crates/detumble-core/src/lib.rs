@@ -1,0 +1,32 @@
+//! # detumble-core
+//!
+//! Physics of a free-floating space robot ("chaser": a base body carrying a serial chain of
+//! revolute/prismatic joints) in the Umetani–Yoshida form used by SpaceDyn and by Uyama &
+//! Narumi (eqs. 1-8): inertia blocks `H_b`, `H_bm`, `H_m`, velocity terms `c_b`, `c_m`, tip
+//! Jacobians `J_b`, `J_m`, the generalized Jacobian `J*`, generalized inertia `H*`, `c*`,
+//! forward dynamics, momentum and kinetic energy.
+//!
+//! This crate owns the physics only: no files, no printing, no serde. The model
+//! ([`ChaserModel`], immutable) is separate from the workspace ([`ChaserData`], every buffer one
+//! evaluation needs, sized once), as Pinocchio's `Model`/`Data` and MuJoCo's `mjModel`/`mjData`.
+//! Every function that runs inside a simulation step takes `(&ChaserModel, &mut ChaserData)`
+//! and allocates nothing.
+//!
+//! Conventions (SI units everywhere): frame suffixes `_w` inertial, `_b` base, `_e` end tip;
+//! 6-vectors are `[linear; angular]`; the generalized velocity is SpaceDyn's
+//! `u = [v_b_w; omega_b_w; qd]` with `v_b_w` the velocity of the **base centre of mass**.
+#![forbid(unsafe_code)]
+
+pub mod algo;
+pub mod data;
+pub mod error;
+pub mod integrate;
+pub mod linalg;
+pub mod math;
+pub mod model;
+pub mod state;
+
+pub use data::ChaserData;
+pub use error::ModelError;
+pub use model::{BodyInertia, ChaserModel, JointKind, JointSpec, ModelBuilder, TipSpec};
+pub use state::{ChaserLoads, ChaserState};

@@ -1,0 +1,121 @@
+//! Small 3D helpers: skew matrices, URDF roll-pitch-yaw, axis-angle rotations, quaternions.
+//!
+//! Owns only pure functions on nalgebra fixed-size types; knows nothing of models or states.
+//! Quaternions are Hamilton, scalar first in files (`w, x, y, z`), and map body vectors into the
+//! inertial frame: `v_w = R(q) v_b`.
+
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+
+/// The skew-symmetric matrix `[a×]` with `[a×] b = a × b`.
+#[inline]
+pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
+/// Rotation of URDF's `rpy` (fixed axes: roll about x, then pitch about y, then yaw about z,
+/// all about the parent's axes): `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+pub fn rpy_to_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
+    let (sr, cr) = rpy[0].sin_cos();
+    let (sp, cp) = rpy[1].sin_cos();
+    let (sy, cy) = rpy[2].sin_cos();
+    Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
+
+/// Rotation by `angle` about the unit axis `a` (Rodrigues), given `sin` and `cos` of the angle so
+/// that callers that already have them (the kinematics pass) do not evaluate them twice.
+#[inline]
+pub fn axis_rotation_sc(a: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+    let t = 1.0 - c;
+    let (x, y, z) = (a.x, a.y, a.z);
+    Matrix3::new(
+        t * x * x + c,
+        t * x * y - s * z,
+        t * x * z + s * y,
+        t * x * y + s * z,
+        t * y * y + c,
+        t * y * z - s * x,
+        t * x * z - s * y,
+        t * y * z + s * x,
+        t * z * z + c,
+    )
+}
+
+/// Unit quaternion from `[w, x, y, z]`, or `None` unless the norm is within `tol` of one.
+pub fn quat_from_wxyz(wxyz: [f64; 4], tol: f64) -> Option<UnitQuaternion<f64>> {
+    let q = Quaternion::new(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+    let n = q.norm();
+    if !n.is_finite() || (n - 1.0).abs() > tol {
+        return None;
+    }
+    Some(UnitQuaternion::from_quaternion(q))
+}
+
+/// `[w, x, y, z]` of a unit quaternion.
+pub fn quat_to_wxyz(q: &UnitQuaternion<f64>) -> [f64; 4] {
+    [q.w, q.i, q.j, q.k]
+}
+
+/// Quaternion rate `q̇ = ½ [0, ω_w] ⊗ q` for an angular velocity in the inertial frame.
+pub fn quat_rate_world(q: &Quaternion<f64>, omega_w: &Vector3<f64>) -> Quaternion<f64> {
+    Quaternion::from_parts(0.0, *omega_w) * q * 0.5
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn skew_is_cross_product() {
+        let a = Vector3::new(0.3, -1.2, 2.0);
+        let b = Vector3::new(-0.7, 0.4, 1.1);
+        assert_relative_eq!(skew(&a) * b, a.cross(&b), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn rpy_matches_composition_of_fixed_axis_rotations() {
+        let rpy = [0.3, -0.5, 1.1];
+        let r = rpy_to_matrix(rpy);
+        let expect = UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+        assert_relative_eq!(r, *expect.to_rotation_matrix().matrix(), epsilon = 1e-14);
+        assert_relative_eq!(r * r.transpose(), Matrix3::identity(), epsilon = 1e-14);
+    }
+
+    #[test]
+    fn axis_rotation_matches_nalgebra() {
+        let a = Vector3::new(1.0, 2.0, -0.5).normalize();
+        let ang: f64 = 0.77;
+        let r = axis_rotation_sc(&a, ang.sin(), ang.cos());
+        let expect = UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(a), ang);
+        assert_relative_eq!(r, *expect.to_rotation_matrix().matrix(), epsilon = 1e-14);
+    }
+
+    #[test]
+    fn quaternion_roundtrip_and_rejects_non_unit() {
+        let q = quat_from_wxyz([0.5, 0.5, 0.5, 0.5], 1e-9).unwrap();
+        assert_eq!(quat_to_wxyz(&q), [0.5, 0.5, 0.5, 0.5]);
+        assert!(quat_from_wxyz([1.0, 0.1, 0.0, 0.0], 1e-6).is_none());
+        assert!(quat_from_wxyz([f64::NAN, 0.0, 0.0, 0.0], 1e-6).is_none());
+    }
+
+    #[test]
+    fn quaternion_rate_matches_finite_difference() {
+        let q = UnitQuaternion::from_euler_angles(0.2, 0.4, -0.3);
+        let w = Vector3::new(0.3, -0.2, 0.9);
+        let h = 1e-6;
+        let q2 = UnitQuaternion::from_scaled_axis(w * h) * q;
+        let fd = (q2.into_inner() - q.into_inner()) / h;
+        let rate = quat_rate_world(q.quaternion(), &w);
+        assert_relative_eq!(fd, rate, epsilon = 1e-6);
+    }
+}

@@ -1,0 +1,123 @@
+//! Test models built in code (the core crate reads no files) and random states.
+#![allow(dead_code)]
+
+use detumble_core::math::rpy_to_matrix;
+use detumble_core::{
+    BodyInertia, ChaserModel, ChaserState, JointKind, JointSpec, ModelBuilder, TipSpec,
+};
+use nalgebra::{DVector, Matrix3, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+fn inertia(d: [f64; 3], rpy: [f64; 3]) -> Matrix3<f64> {
+    let r = rpy_to_matrix(rpy);
+    r * Matrix3::from_diagonal(&d.into()) * r.transpose()
+}
+
+/// The planar 3R chaser of method.md section 6 (all axes along z).
+pub fn planar3() -> ChaserModel {
+    let rod = |m: f64, l: f64| BodyInertia {
+        mass: m,
+        com: Vector3::new(l / 2.0, 0.0, 0.0),
+        inertia: Matrix3::from_diagonal(&Vector3::new(
+            m * 0.0025 / 2.0,
+            m * (3.0 * 0.0025 + l * l) / 12.0,
+            m * (3.0 * 0.0025 + l * l) / 12.0,
+        )),
+    };
+    let base = BodyInertia {
+        mass: 200.0,
+        com: Vector3::zeros(),
+        inertia: Matrix3::from_diagonal(&Vector3::new(30.0, 30.0, 40.0)),
+    };
+    let j = |name: &str, x: f64, body: BodyInertia| JointSpec {
+        name: name.into(),
+        kind: JointKind::Revolute,
+        parent_rot: Matrix3::identity(),
+        parent_pos: Vector3::new(x, 0.0, 0.0),
+        axis: Vector3::z(),
+        body_name: format!("{name}_link"),
+        body,
+    };
+    ModelBuilder::new("planar3", "base", base)
+        .joint(j("j1", 0.5, rod(10.0, 1.0)))
+        .joint(j("j2", 1.0, rod(10.0, 1.0)))
+        .joint(j("j3", 1.0, rod(5.0, 0.5)))
+        .tip(TipSpec {
+            name: "tip".into(),
+            body: 3,
+            rot: Matrix3::identity(),
+            pos: Vector3::new(0.5, 0.0, 0.0),
+        })
+        .build()
+        .unwrap()
+}
+
+/// A 3D chain of `n` joints with off-centre CoMs, non-diagonal inertias, tilted axes and
+/// rotated placements; `prismatic` marks which joints slide.
+pub fn chain3d(n: usize, prismatic: &[usize], seed: u64) -> ChaserModel {
+    let mut r = rng(seed);
+    let mut u = |a: f64, b: f64| r.random_range(a..b);
+    let base = BodyInertia {
+        mass: 300.0,
+        com: Vector3::new(0.1, -0.05, 0.07),
+        inertia: inertia([50.0, 60.0, 70.0], [0.3, -0.2, 0.1]),
+    };
+    let mut b = ModelBuilder::new("chain3d", "base", base);
+    for i in 0..n {
+        let m = u(2.0, 12.0);
+        let d = [0.02 * m + 0.01, 0.05 * m + 0.02, 0.045 * m + 0.015];
+        let axis = Vector3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)).normalize();
+        b = b.joint(JointSpec {
+            name: format!("j{i}"),
+            kind: if prismatic.contains(&i) {
+                JointKind::Prismatic
+            } else {
+                JointKind::Revolute
+            },
+            parent_rot: rpy_to_matrix([u(-1.5, 1.5), u(-1.5, 1.5), u(-1.5, 1.5)]),
+            parent_pos: Vector3::new(u(-0.2, 0.2), u(-0.2, 0.2), u(0.2, 0.6)),
+            axis,
+            body_name: format!("l{i}"),
+            body: BodyInertia {
+                mass: m,
+                com: Vector3::new(u(-0.1, 0.1), u(-0.1, 0.1), u(0.1, 0.3)),
+                inertia: inertia(d, [u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)]),
+            },
+        });
+    }
+    b.tip(TipSpec {
+        name: "tip".into(),
+        body: n,
+        rot: rpy_to_matrix([0.1, 0.2, -0.3]),
+        pos: Vector3::new(0.05, -0.02, 0.15),
+    })
+    .build()
+    .unwrap()
+}
+
+/// A random state; `planar` keeps everything in the x-y plane.
+pub fn random_state(model: &ChaserModel, seed: u64, planar: bool) -> ChaserState {
+    let mut r = rng(seed);
+    let n = model.n();
+    let mut s = ChaserState::zeros(model);
+    let mut u = |a: f64, b: f64| r.random_range(a..b);
+    s.q = DVector::from_fn(n, |_, _| u(-1.5, 1.5));
+    s.qd = DVector::from_fn(n, |_, _| u(-1.0, 1.0));
+    if planar {
+        s.r_b_w = Vector3::new(u(-1.0, 1.0), u(-1.0, 1.0), 0.0);
+        s.quat_b_w = UnitQuaternion::from_euler_angles(0.0, 0.0, u(-3.0, 3.0));
+        s.v_b_w = Vector3::new(u(-0.3, 0.3), u(-0.3, 0.3), 0.0);
+        s.omega_b_w = Vector3::new(0.0, 0.0, u(-0.5, 0.5));
+    } else {
+        s.r_b_w = Vector3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0));
+        s.quat_b_w = UnitQuaternion::from_euler_angles(u(-3.0, 3.0), u(-1.5, 1.5), u(-3.0, 3.0));
+        s.v_b_w = Vector3::new(u(-0.3, 0.3), u(-0.3, 0.3), u(-0.3, 0.3));
+        s.omega_b_w = Vector3::new(u(-0.5, 0.5), u(-0.5, 0.5), u(-0.5, 0.5));
+    }
+    s
+}

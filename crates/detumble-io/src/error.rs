@@ -1,0 +1,61 @@
+//! Input errors of every file Detumble reads. Each message is one line naming the file, the
+//! element and the reason, so the CLI can print it as is and exit with code 2.
+
+use detumble_core::ModelError;
+use thiserror::Error;
+
+/// A file could not be turned into a model or state.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum LoadError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {reason}")]
+    Read {
+        /// Path.
+        file: String,
+        /// OS error text.
+        reason: String,
+    },
+    /// The file is not well-formed URDF (or not URDF at all).
+    #[error("{file}: not a valid URDF: {reason}")]
+    Urdf {
+        /// Path.
+        file: String,
+        /// Parser message (first line).
+        reason: String,
+    },
+    /// The link/joint structure is unusable.
+    #[error("{file}: {element}: {reason}")]
+    Structure {
+        /// Path.
+        file: String,
+        /// `link 'x'` or `joint 'y'` or `robot`.
+        element: String,
+        /// Why.
+        reason: String,
+    },
+    /// A body or joint is not physically valid.
+    #[error("{file}: {source}")]
+    Model {
+        /// Path.
+        file: String,
+        /// What is wrong.
+        #[source]
+        source: ModelError,
+    },
+    /// A field of a JSON/TOML input is missing, malformed or out of range.
+    #[error("{file}: field '{field}': {reason}")]
+    Field {
+        /// Path.
+        file: String,
+        /// Field name.
+        field: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// First line of a possibly multi-line parser message, so errors stay one line.
+pub(crate) fn first_line(s: &str) -> String {
+    s.lines().next().unwrap_or("").trim().to_string()
+}

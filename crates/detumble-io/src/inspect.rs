@@ -1,0 +1,180 @@
+//! `detumble inspect`: reads a chaser state JSON, evaluates every quantity of eqs. 1-8 and
+//! renders them as one JSON object (matrices as arrays of rows). The report is the user's way
+//! to compare a model with SpaceDyn or SPART numbers, so field names follow the paper.
+//!
+//! Owns the JSON shape only; every number comes from `detumble_core::algo`.
+
+use crate::error::LoadError;
+use detumble_core::algo::{forward, generalized, momentum};
+use detumble_core::math::quat_from_wxyz;
+use detumble_core::{ChaserData, ChaserLoads, ChaserModel, ChaserState};
+use nalgebra::{DVector, Dyn, Matrix, Storage, Vector3, Vector6};
+use serde::Deserialize;
+use serde_json::{Value, json};
+
+/// The state file of `detumble inspect` (SI units, inertial frame, SpaceDyn convention).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct StateFile {
+    /// Base CoM position, m.
+    pub R0: [f64; 3],
+    /// Base attitude, unit quaternion (w, x, y, z).
+    pub quat_wxyz: [f64; 4],
+    /// Joint positions, rad or m.
+    pub q: Vec<f64>,
+    /// Base CoM velocity, m/s.
+    pub v0: [f64; 3],
+    /// Base angular velocity, rad/s.
+    pub w0: [f64; 3],
+    /// Joint rates.
+    pub qd: Vec<f64>,
+    /// Joint torques (default zero).
+    #[serde(default)]
+    pub tau: Option<Vec<f64>>,
+    /// Tip wrench [force; moment] at the tip point (default zero).
+    #[serde(default)]
+    pub F_h: Option<[f64; 6]>,
+    /// Force on the base at its CoM (default zero).
+    #[serde(default)]
+    pub F0: Option<[f64; 3]>,
+    /// Moment on the base (default zero).
+    #[serde(default)]
+    pub N0: Option<[f64; 3]>,
+}
+
+/// Parses and validates a state file against a model.
+pub fn parse_state(
+    text: &str,
+    file: &str,
+    model: &ChaserModel,
+) -> Result<(ChaserState, ChaserLoads), LoadError> {
+    let s: StateFile = serde_json::from_str(text).map_err(|e| LoadError::Field {
+        file: file.into(),
+        field: "(document)".into(),
+        reason: format!("{e}"),
+    })?;
+    let field_err = |field: &str, reason: String| LoadError::Field {
+        file: file.into(),
+        field: field.into(),
+        reason,
+    };
+    let n = model.n();
+    let check_len = |field: &str, v: &[f64]| {
+        if v.len() == n {
+            Ok(())
+        } else {
+            Err(field_err(
+                field,
+                format!("has {} entries, the model has {n} joints", v.len()),
+            ))
+        }
+    };
+    check_len("q", &s.q)?;
+    check_len("qd", &s.qd)?;
+    if let Some(t) = &s.tau {
+        check_len("tau", t)?;
+    }
+    let quat = quat_from_wxyz(s.quat_wxyz, 1e-6).ok_or_else(|| {
+        field_err(
+            "quat_wxyz",
+            "is not a unit quaternion (|q| must be 1 within 1e-6)".into(),
+        )
+    })?;
+    let state = ChaserState {
+        r_b_w: Vector3::from(s.R0),
+        quat_b_w: quat,
+        q: DVector::from_vec(s.q),
+        v_b_w: Vector3::from(s.v0),
+        omega_b_w: Vector3::from(s.w0),
+        qd: DVector::from_vec(s.qd),
+    };
+    let f0 = s.F0.unwrap_or_default();
+    let n0 = s.N0.unwrap_or_default();
+    let loads = ChaserLoads {
+        tau: s
+            .tau
+            .map(DVector::from_vec)
+            .unwrap_or_else(|| DVector::zeros(n)),
+        f_h_w: Vector6::from(s.F_h.unwrap_or_default()),
+        f_b_w: Vector6::new(f0[0], f0[1], f0[2], n0[0], n0[1], n0[2]),
+    };
+    let all = state
+        .r_b_w
+        .iter()
+        .chain(state.q.iter())
+        .chain(state.v_b_w.iter())
+        .chain(state.omega_b_w.iter())
+        .chain(state.qd.iter())
+        .chain(loads.tau.iter())
+        .chain(loads.f_h_w.iter())
+        .chain(loads.f_b_w.iter());
+    if !all.into_iter().all(|x| x.is_finite()) {
+        return Err(field_err("(numbers)", "every number must be finite".into()));
+    }
+    Ok((state, loads))
+}
+
+fn rows<R: nalgebra::Dim, C: nalgebra::Dim, S: Storage<f64, R, C>>(
+    m: &Matrix<f64, R, C, S>,
+) -> Value {
+    Value::Array(
+        (0..m.nrows())
+            .map(|i| Value::from((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
+            .collect(),
+    )
+}
+
+fn vec<R: nalgebra::Dim, S: Storage<f64, R>>(v: &Matrix<f64, R, nalgebra::U1, S>) -> Value {
+    Value::from(v.iter().copied().collect::<Vec<_>>())
+}
+
+/// Evaluates every quantity and renders the report. Errors only if H* is singular.
+pub fn report(
+    model: &ChaserModel,
+    state: &ChaserState,
+    loads: &ChaserLoads,
+) -> Result<Value, String> {
+    let mut d = ChaserData::new(model);
+    let n = model.n();
+    forward::forward_dynamics(model, &mut d, state, loads)
+        .map_err(|k| format!("generalized inertia H* is not positive definite (pivot {k})"))?;
+    generalized::generalized(model, &mut d, state);
+    let me = momentum::momentum_energy(model, &d);
+    let h = &d.h;
+    let mut out = serde_json::Map::new();
+    out.insert("model".into(), json!(model.name));
+    out.insert("n_joints".into(), json!(n));
+    out.insert("H_b".into(), rows(&h.view((0, 0), (6, 6))));
+    out.insert("H_bm".into(), rows(&h.view((0, 6), (6, n))));
+    out.insert("H_m".into(), rows(&h.view((6, 6), (n, n))));
+    out.insert("c_b".into(), vec(&d.bias.rows(0, 6)));
+    out.insert("c_m".into(), vec(&d.bias.rows(6, n)));
+    if let Some(tip) = &model.tip {
+        out.insert("tip".into(), json!(tip.name));
+        out.insert("J_b".into(), rows(&d.j_tip.columns(0, 6)));
+        out.insert("J_m".into(), rows(&d.j_tip.columns(6, n)));
+        out.insert("J_star".into(), rows(&d.j_star));
+        out.insert("H_star".into(), rows(&d.h_star));
+        out.insert("c_star".into(), vec(&d.c_star));
+        out.insert("x_gh_dot".into(), vec(&d.x_gh_dot));
+        out.insert("tip_position".into(), vec(&d.tip_pos_w));
+        out.insert("tip_rotation".into(), rows(&d.tip_rot_w));
+    }
+    let udot = &d.udot;
+    out.insert(
+        "fd".into(),
+        json!({
+            "vd0": vec(&udot.rows(0, 3)),
+            "wd0": vec(&udot.rows(3, 3)),
+            "qdd": vec(&udot.rows_generic(6, Dyn(n))),
+        }),
+    );
+    out.insert(
+        "momentum".into(),
+        json!({ "P": vec(&me.p_w), "L_about_system_com": vec(&me.l_com_w) }),
+    );
+    out.insert("kinetic_energy".into(), json!(me.kinetic_energy));
+    out.insert("system_com".into(), vec(&me.com_w));
+    Ok(Value::Object(out))
+}

@@ -1,0 +1,13 @@
+//! # detumble-io
+//!
+//! Everything of Detumble that touches files: URDF chaser/target models ([`urdf`]), the state
+//! and report JSON of `detumble inspect` ([`inspect`]). Physics lives in `detumble-core`; this
+//! crate only translates between files and the core's types, and names the file, element and
+//! reason of every input error ([`LoadError`]).
+#![forbid(unsafe_code)]
+
+pub mod error;
+pub mod inspect;
+pub mod urdf;
+
+pub use error::LoadError;
