@@ -66,6 +66,16 @@ pub fn run(model: &ChaserModel, iters: usize) -> serde_json::Value {
         let (s, l) = pick(i);
         let _ = black_box(forward::forward_dynamics(model, &mut d, s, l));
     });
+    let kin_ns = median_ns(iters, |i| {
+        let (s, _) = pick(i);
+        kinematics::forward_kinematics(model, &mut d, s);
+        kinematics::velocities(model, &mut d, s);
+        black_box(&d.v_com_w);
+    });
+    let solve_ns = median_ns(iters, |i| {
+        let (_, l) = pick(i);
+        let _ = black_box(forward::solve_accelerations(model, &mut d, l));
+    });
     let crba_ns = median_ns(iters, |i| {
         let (s, _) = pick(i);
         kinematics::forward_kinematics(model, &mut d, s);
@@ -93,6 +103,8 @@ pub fn run(model: &ChaserModel, iters: usize) -> serde_json::Value {
         "crba_ns": crba_ns,
         "bias_ns": bias_ns,
         "generalized_ns": gen_ns,
+        "kinematics_ns": kin_ns,
+        "solve_ns": solve_ns,
         "iters": iters,
         "note": "crba and bias include the forward-kinematics pass they need; forward_dynamics is the whole chain from a state",
     })

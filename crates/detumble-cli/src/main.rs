@@ -74,11 +74,15 @@ fn inspect(
     let (s, loads) = detumble_io::inspect::parse_state(&text, &file, &m)?;
     let report = detumble_io::inspect::report(&m, &s, &loads)
         .map_err(|e| Failure::Other(anyhow::anyhow!(e)))?;
-    println!(
-        "{}",
-        serde_json::to_string_pretty(&report).map_err(|e| Failure::Other(e.into()))?
-    );
+    print_out(&detumble_io::inspect::to_pretty(&report));
     Ok(())
+}
+
+/// Prints to stdout; a closed pipe (`| head`) is not an error worth a panic.
+fn print_out(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{text}");
 }
 
 fn main() -> ExitCode {
@@ -88,7 +92,7 @@ fn main() -> ExitCode {
         Command::BenchDynamics { model, tip, iters } => {
             detumble_io::urdf::load_chaser(&model, tip.as_deref())
                 .map_err(Failure::from)
-                .map(|m| println!("{}", bench::run(&m, iters)))
+                .map(|m| print_out(&bench::run(&m, iters).to_string()))
         }
     };
     match result {

@@ -14,15 +14,15 @@ pub type Matrix6xX = OMatrix<f64, U6, Dyn>;
 #[derive(Debug, Clone)]
 pub struct ChaserData {
     // --- kinematics::forward_kinematics ---
-    /// Rotation body k -> inertial, [n+1].
+    /// Rotation body k -> inertial, length n+1.
     pub rot_w: Vec<Matrix3<f64>>,
-    /// Body-frame origin of body k, inertial, m, [n+1]. For a joint's child this is the joint point.
+    /// Body-frame origin of body k, inertial, m, length n+1. For a joint's child this is the joint point.
     pub origin_w: Vec<Vector3<f64>>,
-    /// Centre of mass of body k, inertial, m, [n+1].
+    /// Centre of mass of body k, inertial, m, length n+1.
     pub com_w: Vec<Vector3<f64>>,
-    /// Inertia of body k about its CoM, inertial axes, kg m², [n+1].
+    /// Inertia of body k about its CoM, inertial axes, kg m², length n+1.
     pub inertia_w: Vec<Matrix3<f64>>,
-    /// Unit axis of joint j, inertial, [n].
+    /// Unit axis of joint j, inertial, length n.
     pub axis_w: Vec<Vector3<f64>>,
     /// Tip point, inertial, m (zero without a tip).
     pub tip_pos_w: Vector3<f64>,
@@ -30,11 +30,11 @@ pub struct ChaserData {
     pub tip_rot_w: Matrix3<f64>,
 
     // --- kinematics::velocities ---
-    /// Angular velocity of body k, inertial, rad/s, [n+1].
+    /// Angular velocity of body k, inertial, rad/s, length n+1.
     pub omega_w: Vec<Vector3<f64>>,
-    /// Velocity of body k's frame origin, inertial, m/s, [n+1].
+    /// Velocity of body k's frame origin, inertial, m/s, length n+1.
     pub v_origin_w: Vec<Vector3<f64>>,
-    /// Velocity of body k's CoM, inertial, m/s, [n+1].
+    /// Velocity of body k's CoM, inertial, m/s, length n+1.
     pub v_com_w: Vec<Vector3<f64>>,
 
     // --- crba::crba ---
@@ -46,22 +46,22 @@ pub struct ChaserData {
     pub r_bg_w: Vector3<f64>,
     /// Inverse of the frozen chaser's inertia about the system CoM (I_g⁻¹), inertial axes.
     pub i_g_inv_w: Matrix3<f64>,
-    /// Scratch: composite mass of bodies k..=n, [n+1].
+    /// Scratch: composite mass of bodies k..=n, length n+1.
     pub(crate) comp_mass: Vec<f64>,
-    /// Scratch: composite first moment about r_b, [n+1].
+    /// Scratch: composite first moment about r_b, length n+1.
     pub(crate) comp_moment: Vec<Vector3<f64>>,
-    /// Scratch: composite rotational inertia about r_b, [n+1].
+    /// Scratch: composite rotational inertia about r_b, length n+1.
     pub(crate) comp_inertia: Vec<Matrix3<f64>>,
-    /// Scratch: motion subspace of joint j at r_b, [lin; ang], [n].
+    /// Scratch: motion subspace of joint j at r_b, [lin; ang], length n.
     pub(crate) subspace: Vec<Vector6<f64>>,
 
     // --- rnea::bias / rnea::inverse_dynamics ---
     /// Velocity term c = [c_b; c_m], (6+n).
     pub bias: DVector<f64>,
-    /// Scratch: classical acceleration of body k's origin / angular acceleration, [n+1].
+    /// Scratch: classical acceleration of body k's origin / angular acceleration, length n+1.
     pub(crate) acc_origin: Vec<Vector3<f64>>,
     pub(crate) acc_ang: Vec<Vector3<f64>>,
-    /// Scratch: force and moment (about the CoM) of body k's inertia, [n+1].
+    /// Scratch: force and moment (about the CoM) of body k's inertia, length n+1.
     pub(crate) body_force: Vec<Vector3<f64>>,
     pub(crate) body_moment: Vec<Vector3<f64>>,
     /// Scratch: generalized acceleration used by inverse dynamics, (6+n).
@@ -90,6 +90,8 @@ pub struct ChaserData {
     pub(crate) rhs: DVector<f64>,
     /// Scratch: Cholesky factor of H* (lower triangle), n x n.
     pub(crate) schur: DMatrix<f64>,
+    /// Scratch: reciprocals of the factor's diagonal, length n.
+    pub(crate) schur_inv_diag: Vec<f64>,
 }
 
 impl ChaserData {
@@ -132,6 +134,7 @@ impl ChaserData {
             udot: DVector::zeros(nv),
             rhs: DVector::zeros(nv),
             schur: DMatrix::zeros(n, n),
+            schur_inv_diag: vec![0.0; n],
         }
     }
 

@@ -103,7 +103,11 @@ mod tests {
     #[test]
     fn quaternion_roundtrip_and_rejects_non_unit() {
         let q = quat_from_wxyz([0.5, 0.5, 0.5, 0.5], 1e-9).unwrap();
-        assert_eq!(quat_to_wxyz(&q), [0.5, 0.5, 0.5, 0.5]);
+        assert_relative_eq!(
+            nalgebra::Vector4::from(quat_to_wxyz(&q)),
+            nalgebra::Vector4::repeat(0.5),
+            epsilon = 1e-15
+        );
         assert!(quat_from_wxyz([1.0, 0.1, 0.0, 0.0], 1e-6).is_none());
         assert!(quat_from_wxyz([f64::NAN, 0.0, 0.0, 0.0], 1e-6).is_none());
     }

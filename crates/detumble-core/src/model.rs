@@ -160,6 +160,10 @@ pub struct ChaserModel {
     pub tip: Option<TipSpec>,
     /// Sum of all body masses, kg.
     pub total_mass: f64,
+    /// Per joint, precomputed by the builder: `P`, `P [a×]`, `P [a×]²` with `P` = `parent_rot`,
+    /// so that the child rotation in the parent frame is `P + sin q · P[a×] + (1 - cos q) · P[a×]²`
+    /// (Rodrigues folded into the placement: one 3x3 combination per joint instead of two).
+    pub(crate) frames: Vec<[Matrix3<f64>; 3]>,
 }
 
 impl ChaserModel {
@@ -266,7 +270,16 @@ impl ModelBuilder {
             }
         }
         let total_mass = self.base.mass + self.joints.iter().map(|j| j.body.mass).sum::<f64>();
+        let frames = self
+            .joints
+            .iter()
+            .map(|j| {
+                let k = skew(&j.axis);
+                [j.parent_rot, j.parent_rot * k, j.parent_rot * k * k]
+            })
+            .collect();
         Ok(ChaserModel {
+            frames,
             name: self.name,
             base_name: self.base_name,
             base: self.base,

@@ -115,18 +115,57 @@ pub fn parse_state(
     Ok((state, loads))
 }
 
+/// Renders a report with one matrix row per line (nested objects indented, numbers in full
+/// round-trip precision), which reads like the matrices it holds.
+pub fn to_pretty(v: &Value) -> String {
+    fn go(v: &Value, indent: usize, out: &mut String) {
+        let pad = "  ".repeat(indent + 1);
+        match v {
+            Value::Object(map) => {
+                out.push_str("{\n");
+                for (i, (k, val)) in map.iter().enumerate() {
+                    out.push_str(&format!("{pad}{}: ", Value::String(k.clone())));
+                    go(val, indent + 1, out);
+                    out.push_str(if i + 1 < map.len() { ",\n" } else { "\n" });
+                }
+                out.push_str(&"  ".repeat(indent));
+                out.push('}');
+            }
+            Value::Array(items) if items.iter().any(Value::is_array) => {
+                out.push_str("[\n");
+                for (i, item) in items.iter().enumerate() {
+                    out.push_str(&pad);
+                    go(item, indent + 1, out);
+                    out.push_str(if i + 1 < items.len() { ",\n" } else { "\n" });
+                }
+                out.push_str(&"  ".repeat(indent));
+                out.push(']');
+            }
+            other => out.push_str(&other.to_string()),
+        }
+    }
+    let mut out = String::new();
+    go(v, 0, &mut out);
+    out
+}
+
+/// A JSON number; negative zero is printed as 0.0.
+fn num(x: f64) -> Value {
+    Value::from(x + 0.0)
+}
+
 fn rows<R: nalgebra::Dim, C: nalgebra::Dim, S: Storage<f64, R, C>>(
     m: &Matrix<f64, R, C, S>,
 ) -> Value {
     Value::Array(
         (0..m.nrows())
-            .map(|i| Value::from((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
+            .map(|i| Value::Array((0..m.ncols()).map(|j| num(m[(i, j)])).collect()))
             .collect(),
     )
 }
 
 fn vec<R: nalgebra::Dim, S: Storage<f64, R>>(v: &Matrix<f64, R, nalgebra::U1, S>) -> Value {
-    Value::from(v.iter().copied().collect::<Vec<_>>())
+    Value::Array(v.iter().map(|x| num(*x)).collect())
 }
 
 /// Evaluates every quantity and renders the report. Errors only if H* is singular.
@@ -137,7 +176,8 @@ pub fn report(
 ) -> Result<Value, String> {
     let mut d = ChaserData::new(model);
     let n = model.n();
-    forward::forward_dynamics(model, &mut d, state, loads)
+    forward::evaluate(model, &mut d, state);
+    forward::solve_accelerations(model, &mut d, loads)
         .map_err(|k| format!("generalized inertia H* is not positive definite (pivot {k})"))?;
     generalized::generalized(model, &mut d, state);
     let me = momentum::momentum_energy(model, &d);
@@ -174,7 +214,7 @@ pub fn report(
         "momentum".into(),
         json!({ "P": vec(&me.p_w), "L_about_system_com": vec(&me.l_com_w) }),
     );
-    out.insert("kinetic_energy".into(), json!(me.kinetic_energy));
+    out.insert("kinetic_energy".into(), num(me.kinetic_energy));
     out.insert("system_com".into(), vec(&me.com_w));
     Ok(Value::Object(out))
 }

@@ -74,7 +74,8 @@ fn check_model(name: &str) {
     assert!(cases.len() >= 5);
     for (k, case) in cases.iter().enumerate() {
         let (state, loads) = parse_state(&case["input"].to_string(), "fixture", &model).unwrap();
-        forward::forward_dynamics(&model, &mut d, &state, &loads).unwrap();
+        forward::evaluate(&model, &mut d, &state);
+        forward::solve_accelerations(&model, &mut d, &loads).unwrap();
         generalized::generalized(&model, &mut d, &state);
         let me = momentum::momentum_energy(&model, &d);
         let e = &case["expected"];

@@ -5,7 +5,7 @@
 //!
 //! Column j of H is the momentum of the composite body "j+1..n" moving with unit rate of joint j,
 //! as a wrench about r_b; its base part is H_bm's column, and its pairing with joint i's motion
-//! subspace gives H_m[i][j]. The base block is the composite of every body (SpaceDyn `calc_hh`).
+//! subspace gives `H_m[i][j]`. The base block is the composite of every body (SpaceDyn `calc_hh`).
 
 use crate::data::ChaserData;
 use crate::math::skew;
@@ -39,10 +39,11 @@ pub fn crba(model: &ChaserModel, data: &mut ChaserData) {
     for k in (0..=n).rev() {
         let m = model.body(k).mass;
         let s = data.com_w[k] - rb;
-        let sx = skew(&s);
         m_acc += m;
         h_acc += m * s;
-        i_acc += data.inertia_w[k] - m * sx * sx;
+        // Parallel axis: -m [s×]² = m (|s|² E - s sᵀ).
+        i_acc += data.inertia_w[k]
+            + (Matrix3::from_diagonal_element(s.norm_squared()) - s * s.transpose()) * m;
         data.comp_mass[k] = m_acc;
         data.comp_moment[k] = h_acc;
         data.comp_inertia[k] = i_acc;
@@ -83,7 +84,7 @@ pub fn crba(model: &ChaserModel, data: &mut ChaserData) {
             data.h[(r, 6 + j)] = f[r];
             data.h[(6 + j, r)] = f[r];
         }
-        // Only joints 0..=j move composite k, so H_m[i][j] = S_i · f for i <= j.
+        // Only joints 0..=j move composite k, so `H_m[i][j]` = S_i · f for i <= j.
         for i in 0..=j {
             let v = data.subspace[i].dot(&f);
             data.h[(6 + i, 6 + j)] = v;

@@ -9,9 +9,9 @@
 use super::{crba, generalized, jacobian, kinematics, rnea};
 use crate::data::ChaserData;
 use crate::linalg::{cholesky_in_place, cholesky_solve_in_place};
-use crate::model::ChaserModel;
+use crate::model::{ChaserModel, JointKind};
 use crate::state::{ChaserLoads, ChaserState};
-use nalgebra::Vector6;
+use nalgebra::{Vector3, Vector6};
 
 /// Runs every pass for a state: kinematics, velocities, H, c, tip Jacobian.
 pub fn evaluate(model: &ChaserModel, data: &mut ChaserData, state: &ChaserState) {
@@ -22,8 +22,9 @@ pub fn evaluate(model: &ChaserModel, data: &mut ChaserData, state: &ChaserState)
     jacobian::tip_jacobian(model, data);
 }
 
-/// Solves `H u̇ = [F_b; τ] - c + J_tipᵀ F_h` for `data.udot`, with H, c and J_tip already in the
-/// data (see [`evaluate`]). Also leaves `hb_inv_hbm` and `h_star` filled. Returns the index of
+/// Solves `H u̇ = [F_b; τ] - c + J_tipᵀ F_h` for `data.udot`, with poses, H and c already in the
+/// data (see [`evaluate`]). `J_tipᵀ F_h` is formed directly from the tip wrench (the wrench about
+/// each joint point, projected on its axis), so the tip Jacobian need not be filled. Also leaves `hb_inv_hbm` and `h_star` filled. Returns the index of
 /// a non-positive pivot if H* is not positive definite (a degenerate model).
 pub fn solve_accelerations(
     model: &ChaserModel,
@@ -33,16 +34,29 @@ pub fn solve_accelerations(
     let n = model.n();
     let nv = 6 + n;
     for i in 0..nv {
-        let mut q = -data.bias[i];
-        if i < 6 {
-            q += loads.f_b_w[i];
-        } else {
-            q += loads.tau[i - 6];
+        data.rhs[i] = -data.bias[i]
+            + if i < 6 {
+                loads.f_b_w[i]
+            } else {
+                loads.tau[i - 6]
+            };
+    }
+    if let Some(tip) = &model.tip {
+        let f = Vector3::new(loads.f_h_w[0], loads.f_h_w[1], loads.f_h_w[2]);
+        let m = Vector3::new(loads.f_h_w[3], loads.f_h_w[4], loads.f_h_w[5]);
+        let ph = data.tip_pos_w;
+        let m_b = m + (ph - data.com_w[0]).cross(&f);
+        for r in 0..3 {
+            data.rhs[r] += f[r];
+            data.rhs[3 + r] += m_b[r];
         }
-        for r in 0..6 {
-            q += data.j_tip[(r, i)] * loads.f_h_w[r];
+        for j in 0..tip.body {
+            let e = data.axis_w[j];
+            data.rhs[6 + j] += match model.joints[j].kind {
+                JointKind::Revolute => e.dot(&(m + (ph - data.origin_w[j + 1]).cross(&f))),
+                JointKind::Prismatic => e.dot(&f),
+            };
         }
-        data.rhs[i] = q;
     }
     generalized::hb_inv_hbm(model, data);
     generalized::h_star(model, data);
@@ -55,12 +69,15 @@ pub fn solve_accelerations(
             s -= data.h[(r, 6 + j)] * hb_inv_rb[r];
         }
         data.udot[6 + j] = s;
-        for i in 0..=j {
-            data.schur[(j, i)] = data.h_star[(j, i)];
-        }
     }
-    cholesky_in_place(&mut data.schur, n)?;
-    cholesky_solve_in_place(&data.schur, n, &mut data.udot.as_mut_slice()[6..]);
+    data.schur.copy_from(&data.h_star);
+    cholesky_in_place(&mut data.schur, n, &mut data.schur_inv_diag)?;
+    cholesky_solve_in_place(
+        &data.schur,
+        &data.schur_inv_diag,
+        n,
+        &mut data.udot.as_mut_slice()[6..],
+    );
     // x_b-dot = H_b⁻¹ r_b - (H_b⁻¹ H_bm) q̈.
     let mut xb: Vector6<f64> = hb_inv_rb;
     for j in 0..n {
@@ -73,13 +90,17 @@ pub fn solve_accelerations(
     Ok(())
 }
 
-/// Full forward dynamics from a state: [`evaluate`] then [`solve_accelerations`].
+/// Full forward dynamics from a state: kinematics, H, c, then [`solve_accelerations`] (the tip
+/// Jacobian is not filled; call [`evaluate`] or [`jacobian::tip_jacobian`] for it).
 pub fn forward_dynamics(
     model: &ChaserModel,
     data: &mut ChaserData,
     state: &ChaserState,
     loads: &ChaserLoads,
 ) -> Result<(), usize> {
-    evaluate(model, data, state);
+    kinematics::forward_kinematics(model, data, state);
+    kinematics::velocities(model, data, state);
+    crba::crba(model, data);
+    rnea::bias(model, data, state);
     solve_accelerations(model, data, loads)
 }

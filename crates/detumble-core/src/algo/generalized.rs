@@ -37,12 +37,14 @@ pub fn hb_inv_hbm(model: &ChaserModel, data: &mut ChaserData) {
 /// Fills `h_star` = H_m - H_bmᵀ H_b⁻¹ H_bm (both triangles). Needs [`hb_inv_hbm`].
 pub fn h_star(model: &ChaserModel, data: &mut ChaserData) {
     let n = model.n();
+    let nv = 6 + n;
+    let h = data.h.as_slice();
+    let x = data.hb_inv_hbm.as_slice();
     for j in 0..n {
+        let xj = &x[6 * j..6 * j + 6];
         for i in 0..=j {
-            let mut s = data.h[(6 + i, 6 + j)];
-            for r in 0..6 {
-                s -= data.h[(r, 6 + i)] * data.hb_inv_hbm[(r, j)];
-            }
+            let hi = &h[(6 + i) * nv..(6 + i) * nv + 6];
+            let s = h[(6 + j) * nv + 6 + i] - hi.iter().zip(xj).map(|(a, b)| a * b).sum::<f64>();
             data.h_star[(i, j)] = s;
             data.h_star[(j, i)] = s;
         }

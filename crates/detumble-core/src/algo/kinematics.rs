@@ -2,9 +2,19 @@
 //! body velocities. Reads the state; writes the pose and velocity fields of [`ChaserData`].
 
 use crate::data::ChaserData;
-use crate::math::axis_rotation_sc;
 use crate::model::{ChaserModel, JointKind};
 use crate::state::ChaserState;
+use nalgebra::Matrix3;
+
+/// `R I Rᵀ`, computing only the upper triangle (the result is symmetric).
+#[inline]
+fn rotate_inertia(r: &Matrix3<f64>, i: &Matrix3<f64>) -> Matrix3<f64> {
+    let a = r * i;
+    let e =
+        |p: usize, q: usize| a[(p, 0)] * r[(q, 0)] + a[(p, 1)] * r[(q, 1)] + a[(p, 2)] * r[(q, 2)];
+    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
 
 /// Poses of all bodies, joint axes, CoMs, world inertias and the tip frame.
 pub fn forward_kinematics(model: &ChaserModel, data: &mut ChaserData, state: &ChaserState) {
@@ -13,21 +23,24 @@ pub fn forward_kinematics(model: &ChaserModel, data: &mut ChaserData, state: &Ch
     // The state holds the base CoM; the base frame origin sits at -com from it.
     data.origin_w[0] = state.r_b_w - r0 * model.base.com;
     data.com_w[0] = state.r_b_w;
-    data.inertia_w[0] = r0 * model.base.inertia * r0.transpose();
+    data.inertia_w[0] = rotate_inertia(&r0, &model.base.inertia);
     for (j, joint) in model.joints.iter().enumerate() {
         let parent_rot = data.rot_w[j];
-        let r_joint = parent_rot * joint.parent_rot;
         let mut origin = data.origin_w[j] + parent_rot * joint.parent_pos;
-        let axis_w = r_joint * joint.axis;
         let qj = state.q[j];
-        let rot = match joint.kind {
+        let [p, pk, pk2] = &model.frames[j];
+        // A revolute joint leaves its axis fixed, so R_child a = R_parent P a in both cases.
+        let (rot, axis_w) = match joint.kind {
             JointKind::Revolute => {
                 let (s, c) = qj.sin_cos();
-                r_joint * axis_rotation_sc(&joint.axis, s, c)
+                let rot = parent_rot * (p + pk * s + pk2 * (1.0 - c));
+                (rot, rot * joint.axis)
             }
             JointKind::Prismatic => {
+                let rot = parent_rot * p;
+                let axis_w = rot * joint.axis;
                 origin += axis_w * qj;
-                r_joint
+                (rot, axis_w)
             }
         };
         let k = j + 1;
@@ -35,7 +48,7 @@ pub fn forward_kinematics(model: &ChaserModel, data: &mut ChaserData, state: &Ch
         data.rot_w[k] = rot;
         data.origin_w[k] = origin;
         data.com_w[k] = origin + rot * joint.body.com;
-        data.inertia_w[k] = rot * joint.body.inertia * rot.transpose();
+        data.inertia_w[k] = rotate_inertia(&rot, &joint.body.inertia);
     }
     if let Some(tip) = &model.tip {
         let r = data.rot_w[tip.body];
