@@ -14,11 +14,37 @@ use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
 
 /// Time derivative of a chaser state.
 #[derive(Debug, Clone)]
-struct Deriv {
-    r: Vector3<f64>,
-    quat: Quaternion<f64>,
-    q: DVector<f64>,
-    udot: DVector<f64>,
+pub(crate) struct Deriv {
+    pub(crate) r: Vector3<f64>,
+    pub(crate) quat: Quaternion<f64>,
+    pub(crate) q: DVector<f64>,
+    pub(crate) udot: DVector<f64>,
+}
+
+impl Deriv {
+    pub(crate) fn new(n: usize) -> Self {
+        Self { r: Vector3::zeros(), quat: Quaternion::identity(), q: DVector::zeros(n), udot: DVector::zeros(6 + n) }
+    }
+
+    /// Position part from the state, acceleration part from `udot`.
+    pub(crate) fn set(&mut self, s: &ChaserState, udot: &DVector<f64>) {
+        self.r = s.v_b_w;
+        self.quat = quat_rate_world(s.quat_b_w.quaternion(), &s.omega_b_w);
+        self.q.copy_from(&s.qd);
+        self.udot.copy_from(udot);
+    }
+
+    /// `self = self + 2 (k2 + k3) + k4`: the RK4 weights (times 6).
+    pub(crate) fn combine(&mut self, k2: &Deriv, k3: &Deriv, k4: &Deriv) {
+        self.r += (k2.r + k3.r) * 2.0 + k4.r;
+        self.quat = self.quat + (k2.quat + k3.quat) * 2.0 + k4.quat;
+        for i in 0..self.q.len() {
+            self.q[i] += 2.0 * (k2.q[i] + k3.q[i]) + k4.q[i];
+        }
+        for i in 0..self.udot.len() {
+            self.udot[i] += 2.0 * (k2.udot[i] + k3.udot[i]) + k4.udot[i];
+        }
+    }
 }
 
 /// Stage buffers of one RK4 step, sized once from the model.
@@ -31,13 +57,7 @@ pub struct ChaserRk4 {
 impl ChaserRk4 {
     /// Allocates the stage buffers.
     pub fn new(model: &ChaserModel) -> Self {
-        let n = model.n();
-        let d = Deriv {
-            r: Vector3::zeros(),
-            quat: Quaternion::identity(),
-            q: DVector::zeros(n),
-            udot: DVector::zeros(6 + n),
-        };
+        let d = Deriv::new(model.n());
         Self {
             k: [d.clone(), d.clone(), d.clone(), d],
             stage: ChaserState::zeros(model),
@@ -53,15 +73,12 @@ fn derivative(
     out: &mut Deriv,
 ) -> Result<(), usize> {
     forward::forward_dynamics(model, data, s, loads)?;
-    out.r = s.v_b_w;
-    out.quat = quat_rate_world(s.quat_b_w.quaternion(), &s.omega_b_w);
-    out.q.copy_from(&s.qd);
-    out.udot.copy_from(&data.udot);
+    out.set(s, &data.udot);
     Ok(())
 }
 
 /// `dst = base + h * k`, renormalising the quaternion.
-fn advance(base: &ChaserState, k: &Deriv, h: f64, dst: &mut ChaserState) {
+pub(crate) fn advance(base: &ChaserState, k: &Deriv, h: f64, dst: &mut ChaserState) {
     dst.r_b_w = base.r_b_w + k.r * h;
     dst.quat_b_w = UnitQuaternion::new_normalize(base.quat_b_w.into_inner() + k.quat * h);
     for i in 0..base.q.len() {
@@ -94,15 +111,7 @@ pub fn rk4_step(
     advance(state, k3, dt, stage);
     derivative(model, data, stage, loads, k4)?;
     let w = dt / 6.0;
-    // Weighted sum into k1 (no temporaries), then one advance.
-    k1.r += (k2.r + k3.r) * 2.0 + k4.r;
-    k1.quat = k1.quat + (k2.quat + k3.quat) * 2.0 + k4.quat;
-    for i in 0..k1.q.len() {
-        k1.q[i] += 2.0 * (k2.q[i] + k3.q[i]) + k4.q[i];
-    }
-    for i in 0..k1.udot.len() {
-        k1.udot[i] += 2.0 * (k2.udot[i] + k3.udot[i]) + k4.udot[i];
-    }
+    k1.combine(k2, k3, k4);
     advance(state, k1, w, stage);
     std::mem::swap(state, stage);
     Ok(())

@@ -18,13 +18,17 @@
 #![forbid(unsafe_code)]
 
 pub mod algo;
+pub mod contact;
+pub mod control;
 pub mod data;
 pub mod error;
 pub mod integrate;
 pub mod linalg;
 pub mod math;
 pub mod model;
+pub mod sim;
 pub mod state;
+pub mod target;
 
 pub use data::ChaserData;
 pub use error::ModelError;

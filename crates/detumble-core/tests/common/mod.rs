@@ -121,3 +121,37 @@ pub fn random_state(model: &ChaserModel, seed: u64, planar: bool) -> ChaserState
     }
     s
 }
+
+use detumble_core::contact::{ContactLaw, Friction};
+use detumble_core::sim::{Accumulators, WorldModel, WorldState};
+use detumble_core::target::{Geometry, TargetModel};
+
+/// The planar scenario's target: 150 kg box 1.0 x 0.8 x 0.6 m.
+pub fn target_box() -> TargetModel {
+    TargetModel::new(
+        "box",
+        150.0,
+        Matrix3::from_diagonal(&Vector3::new(12.5, 17.0, 20.5)),
+        Geometry::Box { half: Vector3::new(0.5, 0.4, 0.3) },
+    )
+    .unwrap()
+}
+
+/// Planar chaser + box target, Kelvin–Voigt contact, the method.md section 6 initial state:
+/// tip 3 cm off the face x_t = -0.5 at y_t = 0.3, target spinning at `omega_deg_s`.
+pub fn planar_world(damping: f64, mu: f64, omega_deg_s: f64) -> (WorldModel, WorldState) {
+    let chaser = planar3();
+    let model = WorldModel {
+        chaser: chaser.clone(),
+        target: target_box(),
+        tip_radius: 0.0,
+        law: ContactLaw::KelvinVoigt { stiffness: 1e4, damping },
+        friction: Friction { mu, slip_velocity: 1e-3 },
+    };
+    let mut c = ChaserState::zeros(&chaser);
+    c.q = DVector::from_vec(vec![67.23f64.to_radians(), (-105.70f64).to_radians(), 38.47f64.to_radians()]);
+    let mut t = ChaserState::zeros(&model.target.body);
+    t.r_b_w = Vector3::new(2.7, 0.0, 0.0);
+    t.omega_b_w = Vector3::new(0.0, 0.0, omega_deg_s.to_radians());
+    (model, WorldState { t: 0.0, chaser: c, target: t, acc: Accumulators::default() })
+}
