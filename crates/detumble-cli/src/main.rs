@@ -4,6 +4,7 @@
 #![forbid(unsafe_code)]
 
 mod bench;
+mod run;
 
 use clap::{Parser, Subcommand};
 use detumble_io::LoadError;
@@ -35,6 +36,20 @@ enum Command {
         #[arg(long)]
         state: PathBuf,
     },
+    /// Simulate a scenario (chaser + tumbling target + contact) and write timeseries.csv and summary.json.
+    Run {
+        /// Scenario TOML.
+        scenario: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Override the scenario's controller (none, joint_hold).
+        #[arg(long)]
+        controller: Option<String>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Time the dynamics of a model in-process on random states; prints JSON of median ns/call.
     BenchDynamics {
         /// Chaser URDF.
@@ -49,7 +64,7 @@ enum Command {
     },
 }
 
-enum Failure {
+pub(crate) enum Failure {
     Input(LoadError),
     Other(anyhow::Error),
 }
@@ -89,6 +104,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect { model, tip, state } => inspect(&model, tip.as_deref(), &state),
+        Command::Run { scenario, out, controller, quiet } => run::run(&scenario, &out, controller.as_deref(), quiet),
         Command::BenchDynamics { model, tip, iters } => {
             detumble_io::urdf::load_chaser(&model, tip.as_deref())
                 .map_err(Failure::from)

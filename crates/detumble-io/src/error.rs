@@ -43,6 +43,14 @@ pub enum LoadError {
         #[source]
         source: ModelError,
     },
+    /// A TOML/JSON syntax or schema error at a known place (`file:line:col`).
+    #[error("{location}: {reason}")]
+    Syntax {
+        /// `file:line:col` or `file`.
+        location: String,
+        /// Parser message (names the key).
+        reason: String,
+    },
     /// A field of a JSON/TOML input is missing, malformed or out of range.
     #[error("{file}: field '{field}': {reason}")]
     Field {

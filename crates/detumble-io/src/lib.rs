@@ -8,6 +8,8 @@
 
 pub mod error;
 pub mod inspect;
+pub mod run;
+pub mod scenario;
 pub mod urdf;
 
 pub use error::LoadError;
