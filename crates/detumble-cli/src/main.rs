@@ -104,7 +104,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect { model, tip, state } => inspect(&model, tip.as_deref(), &state),
-        Command::Run { scenario, out, controller, quiet } => run::run(&scenario, &out, controller.as_deref(), quiet),
+        Command::Run {
+            scenario,
+            out,
+            controller,
+            quiet,
+        } => run::run(&scenario, &out, controller.as_deref(), quiet),
         Command::BenchDynamics { model, tip, iters } => {
             detumble_io::urdf::load_chaser(&model, tip.as_deref())
                 .map_err(Failure::from)

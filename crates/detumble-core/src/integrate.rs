@@ -23,7 +23,12 @@ pub(crate) struct Deriv {
 
 impl Deriv {
     pub(crate) fn new(n: usize) -> Self {
-        Self { r: Vector3::zeros(), quat: Quaternion::identity(), q: DVector::zeros(n), udot: DVector::zeros(6 + n) }
+        Self {
+            r: Vector3::zeros(),
+            quat: Quaternion::identity(),
+            q: DVector::zeros(n),
+            udot: DVector::zeros(6 + n),
+        }
     }
 
     /// Position part from the state, acceleration part from `udot`.

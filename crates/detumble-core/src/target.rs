@@ -32,12 +32,29 @@ pub struct TargetModel {
 
 impl TargetModel {
     /// Builds a target from mass (kg), inertia about the CoM (target axes) and shape.
-    pub fn new(name: &str, mass: f64, inertia: Matrix3<f64>, geometry: Geometry) -> Result<Self, ModelError> {
-        let body = ModelBuilder::new(name, name, BodyInertia { mass, com: Vector3::zeros(), inertia }).build()?;
+    pub fn new(
+        name: &str,
+        mass: f64,
+        inertia: Matrix3<f64>,
+        geometry: Geometry,
+    ) -> Result<Self, ModelError> {
+        let body = ModelBuilder::new(
+            name,
+            name,
+            BodyInertia {
+                mass,
+                com: Vector3::zeros(),
+                inertia,
+            },
+        )
+        .build()?;
         let geometry = match geometry {
             Geometry::Box { half } => {
                 if !half.iter().all(|h| h.is_finite() && *h > 0.0) {
-                    return Err(ModelError::NonFinite { element: format!("target '{name}'"), field: "half_extents (must be > 0)".into() });
+                    return Err(ModelError::NonFinite {
+                        element: format!("target '{name}'"),
+                        field: "half_extents (must be > 0)".into(),
+                    });
                 }
                 Geometry::Box { half }
             }
@@ -46,7 +63,10 @@ impl TargetModel {
                 for (n, d) in faces {
                     let len = n.norm();
                     if !(len > 1e-12 && d.is_finite()) {
-                        return Err(ModelError::NonFinite { element: format!("target '{name}'"), field: "faces".into() });
+                        return Err(ModelError::NonFinite {
+                            element: format!("target '{name}'"),
+                            field: "faces".into(),
+                        });
                     }
                     out.push((n / len, d / len));
                 }

@@ -5,21 +5,38 @@
 mod common;
 
 use common::*;
+use detumble_core::algo::{kinematics, momentum};
 use detumble_core::contact::{ContactLaw, Friction};
 use detumble_core::control::{Controller, JointHold, Measurement, NoControl};
 use detumble_core::integrate::{ChaserRk4, rk4_step};
 use detumble_core::sim::{self, Accumulators, WorldData, WorldModel, WorldState};
 use detumble_core::target::{Geometry, TargetModel};
-use detumble_core::{BodyInertia, ChaserData, ChaserLoads, ChaserModel, ChaserState, ModelBuilder, TipSpec};
-use detumble_core::algo::{kinematics, momentum};
+use detumble_core::{
+    BodyInertia, ChaserData, ChaserLoads, ChaserModel, ChaserState, ModelBuilder, TipSpec,
+};
 use nalgebra::{DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 
 fn free_body(d: [f64; 3]) -> ChaserModel {
-    TargetModel::new("body", 10.0, Matrix3::from_diagonal(&d.into()), Geometry::Box { half: Vector3::repeat(0.5) }).unwrap().body
+    TargetModel::new(
+        "body",
+        10.0,
+        Matrix3::from_diagonal(&d.into()),
+        Geometry::Box {
+            half: Vector3::repeat(0.5),
+        },
+    )
+    .unwrap()
+    .body
 }
 
-fn spin(model: &ChaserModel, w: Vector3<f64>, seconds: f64, dt: f64, mut each: impl FnMut(&ChaserState, &ChaserData)) -> ChaserState {
+fn spin(
+    model: &ChaserModel,
+    w: Vector3<f64>,
+    seconds: f64,
+    dt: f64,
+    mut each: impl FnMut(&ChaserState, &ChaserData),
+) -> ChaserState {
     let mut d = ChaserData::new(model);
     let mut ws = ChaserRk4::new(model);
     let mut s = ChaserState::zeros(model);
@@ -69,7 +86,10 @@ fn dzhanibekov_intermediate_axis_is_unstable() {
             worst[axis] = worst[axis].max(off);
         });
     }
-    assert!(worst[0] < 1e-3 && worst[2] < 1e-3, "major/minor axes must stay put: {worst:?}");
+    assert!(
+        worst[0] < 1e-3 && worst[2] < 1e-3,
+        "major/minor axes must stay put: {worst:?}"
+    );
     assert!(worst[1] > 0.5, "intermediate axis must flip: {worst:?}");
 }
 
@@ -83,8 +103,15 @@ fn axisymmetric_body_precesses_at_the_analytic_rate() {
     let t_end = 3.0;
     let s = spin(&m, Vector3::new(wt, 0.0, w3), t_end, 1e-3, |_, _| {});
     let wb = s.quat_b_w.inverse_transform_vector(&s.omega_b_w);
-    let expect = Vector3::new(wt * (omega_p * t_end).cos(), wt * (omega_p * t_end).sin(), w3);
-    assert!((wb - expect).norm() < 1e-9, "got {wb:?}, expected {expect:?}");
+    let expect = Vector3::new(
+        wt * (omega_p * t_end).cos(),
+        wt * (omega_p * t_end).sin(),
+        w3,
+    );
+    assert!(
+        (wb - expect).norm() < 1e-9,
+        "got {wb:?}, expected {expect:?}"
+    );
 }
 
 /// 1-DOF impact: a free "tip body" (tip at its CoM) hits a box face head-on.
@@ -92,18 +119,52 @@ fn restitution(zeta: f64) -> f64 {
     let (m1, m2, k): (f64, f64, f64) = (2.0, 2.0, 1e4);
     let m_star = m1 * m2 / (m1 + m2);
     let c = zeta * 2.0 * (k * m_star).sqrt();
-    let tipper = BodyInertia { mass: m1, com: Vector3::zeros(), inertia: Matrix3::identity() * 0.01 };
+    let tipper = BodyInertia {
+        mass: m1,
+        com: Vector3::zeros(),
+        inertia: Matrix3::identity() * 0.01,
+    };
     let chaser = ModelBuilder::new("ball", "ball", tipper)
-        .tip(TipSpec { name: "tip".into(), body: 0, rot: Matrix3::identity(), pos: Vector3::zeros() })
+        .tip(TipSpec {
+            name: "tip".into(),
+            body: 0,
+            rot: Matrix3::identity(),
+            pos: Vector3::zeros(),
+        })
         .build()
         .unwrap();
-    let target = TargetModel::new("t", m2, Matrix3::identity() * 0.1, Geometry::Box { half: Vector3::repeat(0.1) }).unwrap();
-    let model = WorldModel { chaser, target, tip_radius: 0.0, law: ContactLaw::KelvinVoigt { stiffness: k, damping: c }, friction: Friction { mu: 0.0, slip_velocity: 1e-3 } };
+    let target = TargetModel::new(
+        "t",
+        m2,
+        Matrix3::identity() * 0.1,
+        Geometry::Box {
+            half: Vector3::repeat(0.1),
+        },
+    )
+    .unwrap();
+    let model = WorldModel {
+        chaser,
+        target,
+        tip_radius: 0.0,
+        law: ContactLaw::KelvinVoigt {
+            stiffness: k,
+            damping: c,
+        },
+        friction: Friction {
+            mu: 0.0,
+            slip_velocity: 1e-3,
+        },
+    };
     let mut a = ChaserState::zeros(&model.chaser);
     a.r_b_w = Vector3::new(-0.101, 0.0, 0.0);
     a.v_b_w = Vector3::new(0.1, 0.0, 0.0);
     let b = ChaserState::zeros(&model.target.body);
-    let mut s = WorldState { t: 0.0, chaser: a, target: b, acc: Accumulators::default() };
+    let mut s = WorldState {
+        t: 0.0,
+        chaser: a,
+        target: b,
+        acc: Accumulators::default(),
+    };
     let mut d = WorldData::new(&model, &s);
     let tau = DVector::zeros(0);
     let v_in = 0.1;
@@ -116,11 +177,23 @@ fn restitution(zeta: f64) -> f64 {
 
 #[test]
 fn clamped_restitution_table_of_method_3_3() {
-    let table = [(0.05, 0.859), (0.10, 0.744), (0.20, 0.572), (0.30, 0.451), (0.50, 0.298), (0.59, 0.253), (0.70, 0.210), (1.00, 0.135)];
+    let table = [
+        (0.05, 0.859),
+        (0.10, 0.744),
+        (0.20, 0.572),
+        (0.30, 0.451),
+        (0.50, 0.298),
+        (0.59, 0.253),
+        (0.70, 0.210),
+        (1.00, 0.135),
+    ];
     for (zeta, e_table) in table {
         let e = restitution(zeta);
         eprintln!("zeta {zeta}: e = {e:.4} (table {e_table})");
-        assert!((e - e_table).abs() <= 0.01 * e_table, "zeta {zeta}: e = {e:.4}, table {e_table}");
+        assert!(
+            (e - e_table).abs() <= 0.01 * e_table,
+            "zeta {zeta}: e = {e:.4}, table {e_table}"
+        );
     }
 }
 
@@ -158,7 +231,12 @@ struct Balance {
     impulse: f64,
 }
 
-fn run_passive(controller: &mut dyn Controller, damping: f64, mu: f64, seconds: f64) -> (Balance, WorldState) {
+fn run_passive(
+    controller: &mut dyn Controller,
+    damping: f64,
+    mu: f64,
+    seconds: f64,
+) -> (Balance, WorldState) {
     let (model, mut s) = planar_world(damping, mu, 5.0);
     let mut d = WorldData::new(&model, &s);
     let o0 = sim::observe(&model, &mut d, &s);
@@ -166,7 +244,13 @@ fn run_passive(controller: &mut dyn Controller, damping: f64, mu: f64, seconds: 
     let (mut dp, mut dl, mut de) = (0.0f64, 0.0f64, 0.0f64);
     for _ in 0..(seconds / 1e-3).round() as usize {
         let f = d.contact.force_on_tip_w;
-        controller.update(&Measurement { state: &s, contact_force_w: f }, &mut tau);
+        controller.update(
+            &Measurement {
+                state: &s,
+                contact_force_w: f,
+            },
+            &mut tau,
+        );
         sim::step(&model, &mut d, &mut s, &tau, 1e-3).unwrap();
         let o = sim::observe(&model, &mut d, &s);
         dp = dp.max((o.p_w - o0.p_w).norm());
@@ -176,20 +260,47 @@ fn run_passive(controller: &mut dyn Controller, damping: f64, mu: f64, seconds: 
     }
     let impulse = s.acc.impulse;
     assert!(impulse > 0.0, "the run must include an impact");
-    (Balance { p_rel: dp / impulse, l_rel: dl, energy_rel: de, impulse }, s)
+    (
+        Balance {
+            p_rel: dp / impulse,
+            l_rel: dl,
+            energy_rel: de,
+            impulse,
+        },
+        s,
+    )
 }
 
 #[test]
 fn passive_impact_conserves_momentum_and_balances_energy() {
     let mut none = NoControl;
-    let mut hold = JointHold { q0: planar_world(20.0, 0.0, 5.0).1.chaser.q, kp: DVector::from_element(3, 200.0), kd: DVector::from_element(3, 60.0) };
-    for (name, c) in [("none", &mut none as &mut dyn Controller), ("joint_hold", &mut hold)] {
+    let mut hold = JointHold {
+        q0: planar_world(20.0, 0.0, 5.0).1.chaser.q,
+        kp: DVector::from_element(3, 200.0),
+        kd: DVector::from_element(3, 60.0),
+    };
+    for (name, c) in [
+        ("none", &mut none as &mut dyn Controller),
+        ("joint_hold", &mut hold),
+    ] {
         let (b, _) = run_passive(c, 20.0, 0.0, 4.0);
-        eprintln!("{name}: impulse {:.4} N s, P {:e}, L {:e}, energy {:e}", b.impulse, b.p_rel, b.l_rel, b.energy_rel);
-        assert!(b.p_rel < 1e-9, "{name}: P drift {:e} of the impulse {}", b.p_rel, b.impulse);
+        eprintln!(
+            "{name}: impulse {:.4} N s, P {:e}, L {:e}, energy {:e}",
+            b.impulse, b.p_rel, b.l_rel, b.energy_rel
+        );
+        assert!(
+            b.p_rel < 1e-9,
+            "{name}: P drift {:e} of the impulse {}",
+            b.p_rel,
+            b.impulse
+        );
         assert!(b.l_rel < 1e-9, "{name}: L drift {:e}", b.l_rel);
         // Across touch-down/lift-off with fixed steps (method.md 7 item 8).
-        assert!(b.energy_rel < 1e-4, "{name}: energy balance {:e}", b.energy_rel);
+        assert!(
+            b.energy_rel < 1e-4,
+            "{name}: energy balance {:e}",
+            b.energy_rel
+        );
     }
 }
 
@@ -198,16 +309,34 @@ fn friction_mu_zero_is_bit_identical_and_friction_conserves_momentum() {
     let (_, a) = run_passive(&mut NoControl, 20.0, 0.0, 2.5);
     let (model, mut s) = planar_world(20.0, 0.0, 5.0);
     // Same run through the friction code path with μ = 0 explicitly.
-    let model = WorldModel { friction: Friction { mu: 0.0, slip_velocity: 0.05 }, ..model };
+    let model = WorldModel {
+        friction: Friction {
+            mu: 0.0,
+            slip_velocity: 0.05,
+        },
+        ..model
+    };
     let mut d = WorldData::new(&model, &s);
     let tau = DVector::zeros(3);
     for _ in 0..2500 {
         sim::step(&model, &mut d, &mut s, &tau, 1e-3).unwrap();
     }
-    assert_eq!(a, s, "mu = 0 must reproduce the frictionless run bit for bit");
+    assert_eq!(
+        a, s,
+        "mu = 0 must reproduce the frictionless run bit for bit"
+    );
     let (b, _) = run_passive(&mut NoControl, 20.0, 0.3, 4.0);
-    assert!(b.p_rel < 1e-9 && b.l_rel < 1e-9, "with friction: P {:e}, L {:e}", b.p_rel, b.l_rel);
-    assert!(b.energy_rel < 1e-4, "energy balance with friction {:e}", b.energy_rel);
+    assert!(
+        b.p_rel < 1e-9 && b.l_rel < 1e-9,
+        "with friction: P {:e}, L {:e}",
+        b.p_rel,
+        b.l_rel
+    );
+    assert!(
+        b.energy_rel < 1e-4,
+        "energy balance with friction {:e}",
+        b.energy_rel
+    );
 }
 
 #[test]
@@ -226,13 +355,24 @@ fn integrator_order_rk4() {
         chaser: chaser.clone(),
         target: target_box(),
         tip_radius: 0.0,
-        law: ContactLaw::KelvinVoigt { stiffness: 1e4, damping: 20.0 },
-        friction: Friction { mu: 0.0, slip_velocity: 1e-3 },
+        law: ContactLaw::KelvinVoigt {
+            stiffness: 1e4,
+            damping: 20.0,
+        },
+        friction: Friction {
+            mu: 0.0,
+            slip_velocity: 1e-3,
+        },
     };
     let mut t = ChaserState::zeros(&model.target.body);
     t.r_b_w = Vector3::new(50.0, 0.0, 0.0);
     t.omega_b_w = Vector3::new(0.3, 0.5, -0.4);
-    let init = WorldState { t: 0.0, chaser: random_state(&chaser, 4, false), target: t, acc: Accumulators::default() };
+    let init = WorldState {
+        t: 0.0,
+        chaser: random_state(&chaser, 4, false),
+        target: t,
+        acc: Accumulators::default(),
+    };
     let run = |dt: f64| {
         let mut s = init.clone();
         let mut d = WorldData::new(&model, &s);
@@ -240,7 +380,13 @@ fn integrator_order_rk4() {
         for _ in 0..(2.0 / dt).round() as usize {
             sim::step(&model, &mut d, &mut s, &tau, dt).unwrap();
         }
-        let mut v: Vec<f64> = s.chaser.q.iter().chain(s.chaser.qd.iter()).copied().collect();
+        let mut v: Vec<f64> = s
+            .chaser
+            .q
+            .iter()
+            .chain(s.chaser.qd.iter())
+            .copied()
+            .collect();
         v.extend(s.target.quat_b_w.coords.iter());
         v.extend(s.target.omega_b_w.iter());
         DVector::from_vec(v)
@@ -250,5 +396,8 @@ fn integrator_order_rk4() {
     let e2 = (run(0.02) - &reference).norm();
     let ratio = e1 / e2;
     eprintln!("RK4 error ratio {ratio:.2}");
-    assert!((12.0..20.0).contains(&ratio), "error ratio {ratio} (errors {e1:e}, {e2:e})");
+    assert!(
+        (12.0..20.0).contains(&ratio),
+        "error ratio {ratio} (errors {e1:e}, {e2:e})"
+    );
 }

@@ -49,10 +49,9 @@ pub fn parse_state(
     file: &str,
     model: &ChaserModel,
 ) -> Result<(ChaserState, ChaserLoads), LoadError> {
-    let s: StateFile = serde_json::from_str(text).map_err(|e| LoadError::Field {
-        file: file.into(),
-        field: "(document)".into(),
-        reason: format!("{e}"),
+    let s: StateFile = serde_json::from_str(text).map_err(|e| LoadError::Syntax {
+        location: format!("{file}:{}:{}", e.line(), e.column()),
+        reason: crate::error::first_line(&e.to_string()),
     })?;
     let field_err = |field: &str, reason: String| LoadError::Field {
         file: file.into(),

@@ -39,13 +39,26 @@ pub fn csv_header(n: usize) -> Vec<String> {
     h
 }
 
-fn csv_row(out: &mut impl Write, phase: &str, s: &WorldState, tau: &DVector<f64>, o: &Observation) -> std::io::Result<()> {
+fn csv_row(
+    out: &mut impl Write,
+    phase: &str,
+    s: &WorldState,
+    tau: &DVector<f64>,
+    o: &Observation,
+) -> std::io::Result<()> {
     let mut v: Vec<f64> = Vec::with_capacity(64);
     let c = &s.chaser;
     v.push(s.t);
     v.extend(c.r_b_w.iter());
     v.extend([c.quat_b_w.w, c.quat_b_w.i, c.quat_b_w.j, c.quat_b_w.k]);
-    v.extend(c.v_b_w.iter().chain(c.omega_b_w.iter()).chain(c.q.iter()).chain(c.qd.iter()).chain(tau.iter()));
+    v.extend(
+        c.v_b_w
+            .iter()
+            .chain(c.omega_b_w.iter())
+            .chain(c.q.iter())
+            .chain(c.qd.iter())
+            .chain(tau.iter()),
+    );
     v.extend(o.tip_pos_w.iter());
     let t = &s.target;
     v.extend(t.r_b_w.iter());
@@ -53,7 +66,13 @@ fn csv_row(out: &mut impl Write, phase: &str, s: &WorldState, tau: &DVector<f64>
     v.extend(t.v_b_w.iter().chain(t.omega_b_w.iter()));
     v.push(-o.contact.prox.depth);
     v.extend((-o.contact.force_on_tip_w).iter());
-    v.extend(o.contact.prox.point_w.iter().chain(o.contact.prox.normal_w.iter()));
+    v.extend(
+        o.contact
+            .prox
+            .point_w
+            .iter()
+            .chain(o.contact.prox.normal_w.iter()),
+    );
     v.extend(o.p_w.iter().chain(o.l_w.iter()));
     v.push(o.kinetic_energy);
     write!(out, "{}", v[0])?;
@@ -83,7 +102,10 @@ pub struct OutputError {
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
-    move |source| OutputError { path: path.display().to_string(), source }
+    move |source| OutputError {
+        path: path.display().to_string(),
+        source,
+    }
 }
 
 /// Writes `text` to `path` atomically (temporary name, then rename).
@@ -106,7 +128,12 @@ fn controller_for(sc: &Scenario, kind: ControllerKind) -> Box<dyn Controller> {
 }
 
 /// Runs a scenario into `out_dir`. `progress` is called with the fraction done now and then.
-pub fn run(sc: &Scenario, kind: ControllerKind, out_dir: &Path, mut progress: impl FnMut(f64)) -> Result<RunResult, OutputError> {
+pub fn run(
+    sc: &Scenario,
+    kind: ControllerKind,
+    out_dir: &Path,
+    mut progress: impl FnMut(f64),
+) -> Result<RunResult, OutputError> {
     std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
     let csv_path = out_dir.join("timeseries.csv");
     let csv_tmp = out_dir.join("timeseries.csv.partial");
@@ -122,14 +149,21 @@ pub fn run(sc: &Scenario, kind: ControllerKind, out_dir: &Path, mut progress: im
     let omega0 = s.target.omega_b_w;
     let steps = (sc.duration / sc.dt).round() as usize;
     let (mut dp, mut dl, mut de, mut max_wact) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let (mut peak, mut touchdown, mut losses, mut in_contact) = (0.0f64, None::<f64>, 0usize, false);
+    let (mut peak, mut touchdown, mut losses, mut in_contact) =
+        (0.0f64, None::<f64>, 0usize, false);
     let mut abort: Option<String> = None;
     let started = Instant::now();
     let mut o = o0;
     csv_row(&mut csv, ctrl.phase(), &s, &tau, &o).map_err(io_err(&csv_tmp))?;
     for k in 0..steps {
         if k % sc.control_every == 0 {
-            ctrl.update(&Measurement { state: &s, contact_force_w: o.contact.force_on_tip_w }, &mut tau);
+            ctrl.update(
+                &Measurement {
+                    state: &s,
+                    contact_force_w: o.contact.force_on_tip_w,
+                },
+                &mut tau,
+            );
         }
         if let Err(e) = sim::step(model, &mut d, &mut s, &tau, sc.dt) {
             abort = Some(e.to_string());
@@ -165,7 +199,11 @@ pub fn run(sc: &Scenario, kind: ControllerKind, out_dir: &Path, mut progress: im
     let l_scale = o0.l_w.norm().max(1e-300);
     let e_scale = o0.kinetic_energy.max(max_wact).max(1e-300);
     let omega_final = s.target.omega_b_w;
-    let outcome = if abort.is_some() { "aborted" } else { "timeout" };
+    let outcome = if abort.is_some() {
+        "aborted"
+    } else {
+        "timeout"
+    };
     let v3 = |v: &nalgebra::Vector3<f64>| json!([v.x, v.y, v.z]);
     let summary = json!({
         "scenario": sc.name,
@@ -193,6 +231,12 @@ pub fn run(sc: &Scenario, kind: ControllerKind, out_dir: &Path, mut progress: im
         "detumble_version": env!("CARGO_PKG_VERSION"),
     });
     let sum_path = out_dir.join("summary.json");
-    write_atomic(&sum_path, &(serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n"))?;
-    Ok(RunResult { summary, out_dir: out_dir.to_path_buf() })
+    write_atomic(
+        &sum_path,
+        &(serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n"),
+    )?;
+    Ok(RunResult {
+        summary,
+        out_dir: out_dir.to_path_buf(),
+    })
 }

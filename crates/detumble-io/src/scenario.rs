@@ -122,7 +122,9 @@ impl std::str::FromStr for ControllerKind {
         match s {
             "none" => Ok(Self::None),
             "joint_hold" => Ok(Self::JointHold),
-            other => Err(format!("unknown controller '{other}' (available: none, joint_hold)")),
+            other => Err(format!(
+                "unknown controller '{other}' (available: none, joint_hold)"
+            )),
         }
     }
 }
@@ -167,18 +169,36 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-fn attitude(quat: Option<[f64; 4]>, yaw: Option<f64>, field: &str, err: &dyn Fn(&str, String) -> LoadError) -> Result<UnitQuaternion<f64>, LoadError> {
+fn attitude(
+    quat: Option<[f64; 4]>,
+    yaw: Option<f64>,
+    field: &str,
+    err: &dyn Fn(&str, String) -> LoadError,
+) -> Result<UnitQuaternion<f64>, LoadError> {
     match (quat, yaw) {
         (Some(_), Some(_)) => Err(err(field, "give quat_wxyz or yaw_deg, not both".into())),
-        (Some(q), None) => quat_from_wxyz(q, 1e-6).ok_or_else(|| err(&format!("{field}.quat_wxyz"), "is not a unit quaternion (|q| must be 1 within 1e-6)".into())),
+        (Some(q), None) => quat_from_wxyz(q, 1e-6).ok_or_else(|| {
+            err(
+                &format!("{field}.quat_wxyz"),
+                "is not a unit quaternion (|q| must be 1 within 1e-6)".into(),
+            )
+        }),
         (None, Some(y)) => Ok(UnitQuaternion::from_euler_angles(0.0, 0.0, y.to_radians())),
         (None, None) => Ok(UnitQuaternion::identity()),
     }
 }
 
-fn omega(deg: Option<[f64; 3]>, rad: Option<[f64; 3]>, field: &str, err: &dyn Fn(&str, String) -> LoadError) -> Result<Vector3<f64>, LoadError> {
+fn omega(
+    deg: Option<[f64; 3]>,
+    rad: Option<[f64; 3]>,
+    field: &str,
+    err: &dyn Fn(&str, String) -> LoadError,
+) -> Result<Vector3<f64>, LoadError> {
     match (deg, rad) {
-        (Some(_), Some(_)) => Err(err(field, "give omega_deg_s or omega_rad_s, not both".into())),
+        (Some(_), Some(_)) => Err(err(
+            field,
+            "give omega_deg_s or omega_rad_s, not both".into(),
+        )),
         (Some(d), None) => Ok(Vector3::from(d).map(f64::to_radians)),
         (None, Some(r)) => Ok(Vector3::from(r)),
         (None, None) => Ok(Vector3::zeros()),
@@ -188,14 +208,24 @@ fn omega(deg: Option<[f64; 3]>, rad: Option<[f64; 3]>, field: &str, err: &dyn Fn
 /// Loads and validates a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| LoadError::Read { file: file.clone(), reason: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|e| LoadError::Read {
+        file: file.clone(),
+        reason: e.to_string(),
+    })?;
     let f: File = toml::from_str(&text).map_err(|e| {
         let at = e.span().map(|s| line_col(&text, s.start));
         let msg = crate::error::first_line(e.message());
         let location = at.map_or(file.clone(), |(l, c)| format!("{file}:{l}:{c}"));
-        LoadError::Syntax { location, reason: msg }
+        LoadError::Syntax {
+            location,
+            reason: msg,
+        }
     })?;
-    let err = |field: &str, reason: String| LoadError::Field { file: file.clone(), field: field.into(), reason };
+    let err = |field: &str, reason: String| LoadError::Field {
+        file: file.clone(),
+        field: field.into(),
+        reason,
+    };
     let dir = path.parent().unwrap_or(Path::new("."));
     let chaser = load_chaser(&dir.join(&f.chaser.urdf), Some(&f.chaser.tip))?;
     let n = chaser.n();
@@ -205,7 +235,12 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
     // Chaser initial state.
     let ci = &f.chaser.initial;
     let q = match (&ci.q_deg, &ci.q_rad) {
-        (Some(_), Some(_)) => return Err(err("chaser.initial", "give q_deg or q_rad, not both".into())),
+        (Some(_), Some(_)) => {
+            return Err(err(
+                "chaser.initial",
+                "give q_deg or q_rad, not both".into(),
+            ));
+        }
         (Some(d), None) => d.iter().map(|x| x.to_radians()).collect(),
         (None, Some(r)) => r.clone(),
         (None, None) => vec![0.0; n],
@@ -213,7 +248,10 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
     let qd = ci.qd_rad_s.clone().unwrap_or_else(|| vec![0.0; n]);
     for (key, v) in [("chaser.initial.q", &q), ("chaser.initial.qd_rad_s", &qd)] {
         if v.len() != n {
-            return Err(err(key, format!("has {} entries, the chaser has {n} joints", v.len())));
+            return Err(err(
+                key,
+                format!("has {} entries, the chaser has {n} joints", v.len()),
+            ));
         }
     }
     let chaser_state = ChaserState {
@@ -231,12 +269,30 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
         return Err(err("target.inertia_kg_m2", "must be symmetric".into()));
     }
     let geometry = match (&t.box_half_extents_m, &t.faces) {
-        (Some(h), None) => Geometry::Box { half: Vector3::from(*h) },
-        (None, Some(fs)) if fs.len() >= 4 => Geometry::Polytope { faces: fs.iter().map(|p| (Vector3::new(p[0], p[1], p[2]), p[3])).collect() },
-        (None, Some(_)) => return Err(err("target.faces", "a closed convex polytope needs at least 4 faces".into())),
-        _ => return Err(err("target", "give exactly one of box_half_extents_m or faces".into())),
+        (Some(h), None) => Geometry::Box {
+            half: Vector3::from(*h),
+        },
+        (None, Some(fs)) if fs.len() >= 4 => Geometry::Polytope {
+            faces: fs
+                .iter()
+                .map(|p| (Vector3::new(p[0], p[1], p[2]), p[3]))
+                .collect(),
+        },
+        (None, Some(_)) => {
+            return Err(err(
+                "target.faces",
+                "a closed convex polytope needs at least 4 faces".into(),
+            ));
+        }
+        _ => {
+            return Err(err(
+                "target",
+                "give exactly one of box_half_extents_m or faces".into(),
+            ));
+        }
     };
-    let target = TargetModel::new("target", t.mass_kg, inertia, geometry).map_err(|e| err("target", e.to_string()))?;
+    let target = TargetModel::new("target", t.mass_kg, inertia, geometry)
+        .map_err(|e| err("target", e.to_string()))?;
     let ti = &t.initial;
     let mut target_state = ChaserState::zeros(&target.body);
     target_state.r_b_w = Vector3::from(ti.r_w_m);
@@ -251,34 +307,73 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
     if !(c.friction_mu >= 0.0 && c.friction_mu.is_finite()) {
         return Err(err("contact.friction_mu", "must be >= 0".into()));
     }
-    let m_eff = effective_mass(&chaser, &chaser_state, &target, &target_state, f.chaser.tip_radius_m);
+    let m_eff = effective_mass(
+        &chaser,
+        &chaser_state,
+        &target,
+        &target_state,
+        f.chaser.tip_radius_m,
+    );
     let (law, contact_note) = match c.law {
         LawKind::KelvinVoigt => {
             let (damping, note) = match (c.damping_n_s_m, c.restitution) {
                 (Some(d), None) if d >= 0.0 => (d, serde_json::json!({ "damping_n_s_m": d })),
                 (None, Some(e)) if e > 0.0 && e <= 1.0 => {
                     let d = damping_for_restitution(e, c.stiffness_n_m, m_eff);
-                    (d, serde_json::json!({ "damping_n_s_m": d, "from_restitution": e, "effective_mass_kg": m_eff,
-                        "formula": "zeta = -ln e / sqrt(pi^2 + ln^2 e), c = 2 zeta sqrt(k m*) (no-clamp formula, method.md 3.3)" }))
+                    (
+                        d,
+                        serde_json::json!({ "damping_n_s_m": d, "from_restitution": e, "effective_mass_kg": m_eff,
+                        "formula": "zeta = -ln e / sqrt(pi^2 + ln^2 e), c = 2 zeta sqrt(k m*) (no-clamp formula, method.md 3.3)" }),
+                    )
                 }
-                (Some(_), Some(_)) => return Err(err("contact", "give damping_n_s_m or restitution, not both".into())),
+                (Some(_), Some(_)) => {
+                    return Err(err(
+                        "contact",
+                        "give damping_n_s_m or restitution, not both".into(),
+                    ));
+                }
                 (Some(_), None) => return Err(err("contact.damping_n_s_m", "must be >= 0".into())),
-                (None, Some(_)) => return Err(err("contact.restitution", "must be in (0, 1]".into())),
-                (None, None) => return Err(err("contact", "kelvin_voigt needs damping_n_s_m or restitution".into())),
+                (None, Some(_)) => {
+                    return Err(err("contact.restitution", "must be in (0, 1]".into()));
+                }
+                (None, None) => {
+                    return Err(err(
+                        "contact",
+                        "kelvin_voigt needs damping_n_s_m or restitution".into(),
+                    ));
+                }
             };
-            (ContactLaw::KelvinVoigt { stiffness: c.stiffness_n_m, damping }, note)
+            (
+                ContactLaw::KelvinVoigt {
+                    stiffness: c.stiffness_n_m,
+                    damping,
+                },
+                note,
+            )
         }
         LawKind::HuntCrossley => {
             let damping = c.hunt_crossley_damping_s_m.unwrap_or(0.0);
             let exponent = c.exponent.unwrap_or(1.5);
-            if !(damping >= 0.0 && (exponent == 1.0 || exponent == 1.5)) {
-                return Err(err("contact", "hunt_crossley needs hunt_crossley_damping_s_m >= 0 and exponent 1 or 1.5".into()));
+            let exponent_ok = (exponent - 1.0).abs() < 1e-12 || (exponent - 1.5).abs() < 1e-12;
+            if !(damping >= 0.0 && exponent_ok) {
+                return Err(err(
+                    "contact",
+                    "hunt_crossley needs hunt_crossley_damping_s_m >= 0 and exponent 1 or 1.5"
+                        .into(),
+                ));
             }
-            (ContactLaw::HuntCrossley { stiffness: c.stiffness_n_m, damping, exponent }, serde_json::json!({ "hunt_crossley_damping_s_m": damping, "exponent": exponent }))
+            (
+                ContactLaw::HuntCrossley {
+                    stiffness: c.stiffness_n_m,
+                    damping,
+                    exponent,
+                },
+                serde_json::json!({ "hunt_crossley_damping_s_m": damping, "exponent": exponent }),
+            )
         }
     };
     let slip = c.slip_velocity_m_s.unwrap_or(1e-3);
-    if !(slip > 0.0) {
+    if !(slip.is_finite() && slip > 0.0) {
         return Err(err("contact.slip_velocity_m_s", "must be > 0".into()));
     }
     // Run settings.
@@ -292,17 +387,26 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
     let period = s.control_period_s.unwrap_or(s.dt_s);
     let control_every = (period / s.dt_s).round() as usize;
     if control_every == 0 || ((control_every as f64) * s.dt_s - period).abs() > 1e-9 * period {
-        return Err(err("sim.control_period_s", "must be a whole multiple of dt_s".into()));
+        return Err(err(
+            "sim.control_period_s",
+            "must be a whole multiple of dt_s".into(),
+        ));
     }
     let log_every = s.log_every.unwrap_or(1);
     if log_every == 0 {
         return Err(err("sim.log_every", "must be >= 1".into()));
     }
-    let gains = (f.controller.kp_nm_rad.unwrap_or(200.0), f.controller.kd_nm_s_rad.unwrap_or(60.0));
+    let gains = (
+        f.controller.kp_nm_rad.unwrap_or(200.0),
+        f.controller.kd_nm_s_rad.unwrap_or(60.0),
+    );
     if !(gains.0 >= 0.0 && gains.1 >= 0.0) {
         return Err(err("controller", "gains must be >= 0".into()));
     }
-    let name = f.name.clone().unwrap_or_else(|| path.file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned()));
+    let name = f.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map_or("scenario".into(), |s| s.to_string_lossy().into_owned())
+    });
     Ok(Scenario {
         name,
         model: WorldModel {
@@ -310,9 +414,17 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
             target,
             tip_radius: f.chaser.tip_radius_m,
             law,
-            friction: Friction { mu: c.friction_mu, slip_velocity: slip },
+            friction: Friction {
+                mu: c.friction_mu,
+                slip_velocity: slip,
+            },
         },
-        initial: WorldState { t: 0.0, chaser: chaser_state, target: target_state, acc: Accumulators::default() },
+        initial: WorldState {
+            t: 0.0,
+            chaser: chaser_state,
+            target: target_state,
+            acc: Accumulators::default(),
+        },
         dt: s.dt_s,
         duration: s.duration_s,
         control_every,
@@ -325,7 +437,13 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
 
 /// Reduced mass along the initial contact normal: target `1/m + (r×n)ᵀ I⁻¹ (r×n)` and the limp
 /// chaser tip `n · (J H⁻¹ Jᵀ n)` (from one forward-dynamics solve with a unit tip force at rest).
-fn effective_mass(chaser: &detumble_core::ChaserModel, cs: &ChaserState, target: &TargetModel, ts: &ChaserState, r: f64) -> f64 {
+fn effective_mass(
+    chaser: &detumble_core::ChaserModel,
+    cs: &ChaserState,
+    target: &TargetModel,
+    ts: &ChaserState,
+    r: f64,
+) -> f64 {
     let mut d = ChaserData::new(chaser);
     let mut rest = cs.clone();
     rest.v_b_w = Vector3::zeros();
@@ -346,6 +464,7 @@ fn effective_mass(chaser: &detumble_core::ChaserModel, cs: &ChaserState, target:
     };
     let i_w = a_t * target.body.base.inertia * a_t.transpose();
     let rn = (prox.point_w - ts.r_b_w).cross(&n);
-    let target_inv = 1.0 / target.body.base.mass + rn.dot(&(i_w.try_inverse().unwrap_or_else(Matrix3::zeros) * rn));
+    let target_inv = 1.0 / target.body.base.mass
+        + rn.dot(&(i_w.try_inverse().unwrap_or_else(Matrix3::zeros) * rn));
     1.0 / (tip_inv + target_inv)
 }

@@ -22,11 +22,21 @@ pub struct Proximity {
 /// Tip sphere (centre `p_h_w`, radius `r`) against the target at `r_t_w` with rotation `a_t`.
 /// Outside a polytope this uses the largest face distance, exact in face regions and a lower
 /// bound of the distance near edges (which matters only for the logged gap, never for contact).
-pub fn detect(geometry: &Geometry, r_t_w: &Vector3<f64>, a_t: &Matrix3<f64>, p_h_w: &Vector3<f64>, r: f64) -> Proximity {
+pub fn detect(
+    geometry: &Geometry,
+    r_t_w: &Vector3<f64>,
+    a_t: &Matrix3<f64>,
+    p_h_w: &Vector3<f64>,
+    r: f64,
+) -> Proximity {
     let rho = a_t.transpose() * (p_h_w - r_t_w);
     let (depth, n_t) = match geometry {
         Geometry::Box { half } => {
-            let s = Vector3::new(rho.x.clamp(-half.x, half.x), rho.y.clamp(-half.y, half.y), rho.z.clamp(-half.z, half.z));
+            let s = Vector3::new(
+                rho.x.clamp(-half.x, half.x),
+                rho.y.clamp(-half.y, half.y),
+                rho.z.clamp(-half.z, half.z),
+            );
             let d = rho - s;
             let dist = d.norm();
             if dist > 0.0 {
@@ -59,7 +69,11 @@ pub fn detect(geometry: &Geometry, r_t_w: &Vector3<f64>, a_t: &Matrix3<f64>, p_h
         }
     };
     let normal_w = a_t * n_t;
-    Proximity { depth, normal_w, point_w: p_h_w - normal_w * r }
+    Proximity {
+        depth,
+        normal_w,
+        point_w: p_h_w - normal_w * r,
+    }
 }
 
 /// Normal force law; λ ≥ 0 always (push only, never pull).
@@ -92,9 +106,11 @@ impl ContactLaw {
         }
         let l = match *self {
             ContactLaw::KelvinVoigt { stiffness, damping } => stiffness * depth + damping * rate,
-            ContactLaw::HuntCrossley { stiffness, damping, exponent } => {
-                stiffness * depth.powf(exponent) * (1.0 + 1.5 * damping * rate)
-            }
+            ContactLaw::HuntCrossley {
+                stiffness,
+                damping,
+                exponent,
+            } => stiffness * depth.powf(exponent) * (1.0 + 1.5 * damping * rate),
         };
         l.max(0.0)
     }
@@ -137,10 +153,15 @@ mod tests {
 
     #[test]
     fn box_face_edge_and_inside() {
-        let g = Geometry::Box { half: Vector3::new(0.5, 0.4, 0.3) };
+        let g = Geometry::Box {
+            half: Vector3::new(0.5, 0.4, 0.3),
+        };
         let (r, a) = (Vector3::zeros(), Matrix3::identity());
         let p = detect(&g, &r, &a, &Vector3::new(-0.52, 0.1, 0.0), 0.0);
-        assert!((p.depth + 0.02).abs() < 1e-15 && (p.normal_w - Vector3::new(-1.0, 0.0, 0.0)).norm() < 1e-15);
+        assert!(
+            (p.depth + 0.02).abs() < 1e-15
+                && (p.normal_w - Vector3::new(-1.0, 0.0, 0.0)).norm() < 1e-15
+        );
         let p = detect(&g, &r, &a, &Vector3::new(-0.49, 0.1, 0.0), 0.0);
         assert!((p.depth - 0.01).abs() < 1e-15 && p.normal_w.x < -0.99);
         let p = detect(&g, &r, &a, &Vector3::new(0.6, 0.5, 0.0), 0.2);
@@ -151,15 +172,24 @@ mod tests {
 
     #[test]
     fn polytope_matches_box() {
-        let b = Geometry::Box { half: Vector3::new(0.5, 0.4, 0.3) };
+        let b = Geometry::Box {
+            half: Vector3::new(0.5, 0.4, 0.3),
+        };
         let faces = vec![
-            (Vector3::x(), 0.5), (-Vector3::x(), 0.5), (Vector3::y(), 0.4),
-            (-Vector3::y(), 0.4), (Vector3::z(), 0.3), (-Vector3::z(), 0.3),
+            (Vector3::x(), 0.5),
+            (-Vector3::x(), 0.5),
+            (Vector3::y(), 0.4),
+            (-Vector3::y(), 0.4),
+            (Vector3::z(), 0.3),
+            (-Vector3::z(), 0.3),
         ];
         let p = Geometry::Polytope { faces };
         let a = nalgebra::Rotation3::from_euler_angles(0.1, 0.2, 0.3).into_inner();
         let r = Vector3::new(1.0, 2.0, 3.0);
-        for q in [Vector3::new(-0.45, 0.1, 0.05), Vector3::new(-0.55, 0.1, 0.05)] {
+        for q in [
+            Vector3::new(-0.45, 0.1, 0.05),
+            Vector3::new(-0.55, 0.1, 0.05),
+        ] {
             let pw = r + a * q;
             let (x, y) = (detect(&b, &r, &a, &pw, 0.01), detect(&p, &r, &a, &pw, 0.01));
             assert!((x.depth - y.depth).abs() < 1e-14 && (x.normal_w - y.normal_w).norm() < 1e-14);
@@ -168,11 +198,18 @@ mod tests {
 
     #[test]
     fn laws_never_pull_and_vanish_outside() {
-        let kv = ContactLaw::KelvinVoigt { stiffness: 1e4, damping: 20.0 };
-        let hc = ContactLaw::HuntCrossley { stiffness: 1e4, damping: 0.5, exponent: 1.5 };
+        let kv = ContactLaw::KelvinVoigt {
+            stiffness: 1e4,
+            damping: 20.0,
+        };
+        let hc = ContactLaw::HuntCrossley {
+            stiffness: 1e4,
+            damping: 0.5,
+            exponent: 1.5,
+        };
         for law in [kv, hc] {
-            assert_eq!(law.normal_force(-0.01, 5.0), 0.0);
-            assert_eq!(law.normal_force(1e-3, -1e3), 0.0);
+            assert_eq!(law.normal_force(-0.01, 5.0).to_bits(), 0.0f64.to_bits());
+            assert_eq!(law.normal_force(1e-3, -1e3).to_bits(), 0.0f64.to_bits());
             assert!(law.normal_force(1e-3, 0.0) > 0.0);
         }
     }
@@ -188,8 +225,19 @@ mod tests {
     fn friction_opposes_slip_and_is_zero_for_mu_zero() {
         let n = Vector3::x();
         let v = Vector3::new(0.3, 0.2, 0.0);
-        let f = Friction { mu: 0.3, slip_velocity: 1e-3 }.force(10.0, &v, &n);
+        let f = Friction {
+            mu: 0.3,
+            slip_velocity: 1e-3,
+        }
+        .force(10.0, &v, &n);
         assert!(f.dot(&v) < 0.0 && f.x.abs() < 1e-15 && (f.norm() - 3.0).abs() < 1e-12);
-        assert_eq!(Friction { mu: 0.0, slip_velocity: 1e-3 }.force(10.0, &v, &n), Vector3::zeros());
+        assert_eq!(
+            Friction {
+                mu: 0.0,
+                slip_velocity: 1e-3
+            }
+            .force(10.0, &v, &n),
+            Vector3::zeros()
+        );
     }
 }

@@ -7,4 +7,7 @@
 
 mod world;
 
-pub use world::{Accumulators, ContactSample, Observation, StepError, WorldData, WorldModel, WorldState, observe, step};
+pub use world::{
+    Accumulators, ContactSample, Observation, StepError, WorldData, WorldModel, WorldState,
+    observe, step,
+};

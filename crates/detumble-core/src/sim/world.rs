@@ -126,7 +126,11 @@ impl WorldData {
             chaser: ChaserData::new(&model.chaser),
             target: ChaserData::new(&model.target.body),
             contact: ContactSample {
-                prox: Proximity { depth: f64::NEG_INFINITY, normal_w: Vector3::x(), point_w: Vector3::zeros() },
+                prox: Proximity {
+                    depth: f64::NEG_INFINITY,
+                    normal_w: Vector3::x(),
+                    point_w: Vector3::zeros(),
+                },
                 rate: 0.0,
                 lambda: 0.0,
                 force_on_tip_w: Vector3::zeros(),
@@ -143,12 +147,23 @@ impl WorldData {
 }
 
 /// Kinematics of both bodies and the contact at `s` (writes `data.contact`).
-fn contact_at(model: &WorldModel, dc: &mut ChaserData, dt: &mut ChaserData, s: &WorldState) -> ContactSample {
+fn contact_at(
+    model: &WorldModel,
+    dc: &mut ChaserData,
+    dt: &mut ChaserData,
+    s: &WorldState,
+) -> ContactSample {
     kinematics::forward_kinematics(&model.chaser, dc, &s.chaser);
     kinematics::velocities(&model.chaser, dc, &s.chaser);
     kinematics::forward_kinematics(&model.target.body, dt, &s.target);
     let tip_body = model.chaser.tip.as_ref().map_or(0, |t| t.body);
-    let prox = detect(&model.target.geometry, &s.target.r_b_w, &dt.rot_w[0], &dc.tip_pos_w, model.tip_radius);
+    let prox = detect(
+        &model.target.geometry,
+        &s.target.r_b_w,
+        &dt.rot_w[0],
+        &dc.tip_pos_w,
+        model.tip_radius,
+    );
     let c = prox.point_w;
     // Material velocities at the contact point: of the tip's body and of the target.
     let w_h = dc.omega_w[tip_body];
@@ -159,7 +174,13 @@ fn contact_at(model: &WorldModel, dc: &mut ChaserData, dt: &mut ChaserData, s: &
     let rate = -v_rel.dot(&n);
     let lambda = model.law.normal_force(prox.depth, rate);
     let f = n * lambda + model.friction.force(lambda, &v_rel, &n);
-    ContactSample { prox, rate, lambda, force_on_tip_w: f, v_rel_w: v_rel }
+    ContactSample {
+        prox,
+        rate,
+        lambda,
+        force_on_tip_w: f,
+        v_rel_w: v_rel,
+    }
 }
 
 /// Derivative of the whole world at `s` with joint torque `tau` held.
@@ -186,8 +207,10 @@ fn derivative(
     // On the target: -f at c.
     let m_t = (c - s.target.r_b_w).cross(&(-f));
     lt.f_b_w = Vector6::new(-f.x, -f.y, -f.z, m_t.x, m_t.y, m_t.z);
-    forward::forward_dynamics(&model.chaser, dc, &s.chaser, lc).map_err(|pivot| StepError::Singular { t: s.t, pivot })?;
-    forward::forward_dynamics(&model.target.body, dt, &s.target, lt).map_err(|pivot| StepError::Singular { t: s.t, pivot })?;
+    forward::forward_dynamics(&model.chaser, dc, &s.chaser, lc)
+        .map_err(|pivot| StepError::Singular { t: s.t, pivot })?;
+    forward::forward_dynamics(&model.target.body, dt, &s.target, lt)
+        .map_err(|pivot| StepError::Singular { t: s.t, pivot })?;
     kc.set(&s.chaser, &dc.udot);
     kt.set(&s.target, &dt.udot);
     *ka = Accumulators {
@@ -200,7 +223,14 @@ fn derivative(
     Ok(cs)
 }
 
-fn advance_world(base: &WorldState, kc: &Deriv, kt: &Deriv, ka: &Accumulators, h: f64, dst: &mut WorldState) {
+fn advance_world(
+    base: &WorldState,
+    kc: &Deriv,
+    kt: &Deriv,
+    ka: &Accumulators,
+    h: f64,
+    dst: &mut WorldState,
+) {
     advance(&base.chaser, kc, h, &mut dst.chaser);
     advance(&base.target, kt, h, &mut dst.target);
     dst.acc = base.acc;
@@ -210,8 +240,24 @@ fn advance_world(base: &WorldState, kc: &Deriv, kt: &Deriv, ka: &Accumulators, h
 
 /// One RK4 step of length `dt` with joint torques `tau` held (zero-order hold); the contact
 /// force is re-evaluated at every stage. On error the state is left as it was.
-pub fn step(model: &WorldModel, data: &mut WorldData, state: &mut WorldState, tau: &DVector<f64>, dt: f64) -> Result<(), StepError> {
-    let WorldData { chaser: dc, target: dtg, chaser_loads: lc, target_loads: lt, kc, kt, ka, stage, .. } = data;
+pub fn step(
+    model: &WorldModel,
+    data: &mut WorldData,
+    state: &mut WorldState,
+    tau: &DVector<f64>,
+    dt: f64,
+) -> Result<(), StepError> {
+    let WorldData {
+        chaser: dc,
+        target: dtg,
+        chaser_loads: lc,
+        target_loads: lt,
+        kc,
+        kt,
+        ka,
+        stage,
+        ..
+    } = data;
     let [c1, c2, c3, c4] = kc;
     let [t1, t2, t3, t4] = kt;
     let [a1, a2, a3, a4] = ka;
@@ -230,14 +276,26 @@ pub fn step(model: &WorldModel, data: &mut WorldData, state: &mut WorldState, ta
     advance_world(state, c1, t1, a1, dt / 6.0, stage);
     stage.t = state.t + dt;
     let finite = |s: &ChaserState| {
-        s.r_b_w.iter().chain(s.v_b_w.iter()).chain(s.omega_b_w.iter()).chain(s.q.iter()).chain(s.qd.iter()).all(|x| x.is_finite())
+        s.r_b_w
+            .iter()
+            .chain(s.v_b_w.iter())
+            .chain(s.omega_b_w.iter())
+            .chain(s.q.iter())
+            .chain(s.qd.iter())
+            .all(|x| x.is_finite())
             && s.quat_b_w.coords.iter().all(|x| x.is_finite())
     };
     if !finite(&stage.chaser) {
-        return Err(StepError::NonFinite { t: stage.t, what: "chaser" });
+        return Err(StepError::NonFinite {
+            t: stage.t,
+            what: "chaser",
+        });
     }
     if !finite(&stage.target) {
-        return Err(StepError::NonFinite { t: stage.t, what: "target" });
+        return Err(StepError::NonFinite {
+            t: stage.t,
+            what: "target",
+        });
     }
     std::mem::swap(state, stage);
     Ok(())

@@ -132,7 +132,9 @@ pub fn target_box() -> TargetModel {
         "box",
         150.0,
         Matrix3::from_diagonal(&Vector3::new(12.5, 17.0, 20.5)),
-        Geometry::Box { half: Vector3::new(0.5, 0.4, 0.3) },
+        Geometry::Box {
+            half: Vector3::new(0.5, 0.4, 0.3),
+        },
     )
     .unwrap()
 }
@@ -145,13 +147,31 @@ pub fn planar_world(damping: f64, mu: f64, omega_deg_s: f64) -> (WorldModel, Wor
         chaser: chaser.clone(),
         target: target_box(),
         tip_radius: 0.0,
-        law: ContactLaw::KelvinVoigt { stiffness: 1e4, damping },
-        friction: Friction { mu, slip_velocity: 1e-3 },
+        law: ContactLaw::KelvinVoigt {
+            stiffness: 1e4,
+            damping,
+        },
+        friction: Friction {
+            mu,
+            slip_velocity: 1e-3,
+        },
     };
     let mut c = ChaserState::zeros(&chaser);
-    c.q = DVector::from_vec(vec![67.23f64.to_radians(), (-105.70f64).to_radians(), 38.47f64.to_radians()]);
+    c.q = DVector::from_vec(vec![
+        67.23f64.to_radians(),
+        (-105.70f64).to_radians(),
+        38.47f64.to_radians(),
+    ]);
     let mut t = ChaserState::zeros(&model.target.body);
     t.r_b_w = Vector3::new(2.7, 0.0, 0.0);
     t.omega_b_w = Vector3::new(0.0, 0.0, omega_deg_s.to_radians());
-    (model, WorldState { t: 0.0, chaser: c, target: t, acc: Accumulators::default() })
+    (
+        model,
+        WorldState {
+            t: 0.0,
+            chaser: c,
+            target: t,
+            acc: Accumulators::default(),
+        },
+    )
 }
