@@ -121,3 +121,38 @@ fn malformed_scenarios_exit_2_with_one_line() {
         &["wild"],
     );
 }
+
+#[test]
+fn inline_chaser_gives_the_same_run_as_the_urdf() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a");
+    let b = dir.path().join("b");
+    assert!(
+        detumble(&[
+            "run",
+            "scenarios/passive_impact.toml",
+            "--out",
+            a.to_str().unwrap(),
+            "--quiet"
+        ])
+        .status
+        .success()
+    );
+    let o = detumble(&[
+        "run",
+        "scenarios/passive_impact_inline.toml",
+        "--out",
+        b.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let last = |p: &std::path::Path| {
+        std::fs::read_to_string(p.join("timeseries.csv"))
+            .unwrap()
+            .lines()
+            .last()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(last(&a), last(&b));
+}

@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod error;
+pub mod inline_chaser;
 pub mod inspect;
 pub mod run;
 pub mod scenario;

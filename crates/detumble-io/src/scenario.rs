@@ -29,8 +29,15 @@ struct File {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ChaserSec {
-    urdf: String,
+    /// URDF path (relative to the scenario), or give `base` + `links` inline.
+    urdf: Option<String>,
+    base: Option<crate::inline_chaser::InlineBody>,
+    #[serde(default)]
+    links: Vec<crate::inline_chaser::InlineLink>,
+    /// Tip link; for inline chasers the tip point is `tip_offset_m` in that link's frame.
     tip: String,
+    #[serde(default)]
+    tip_offset_m: [f64; 3],
     #[serde(default)]
     tip_radius_m: f64,
     initial: ChaserInit,
@@ -227,7 +234,24 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
         reason,
     };
     let dir = path.parent().unwrap_or(Path::new("."));
-    let chaser = load_chaser(&dir.join(&f.chaser.urdf), Some(&f.chaser.tip))?;
+    let chaser = match (&f.chaser.urdf, &f.chaser.base) {
+        (Some(u), None) if f.chaser.links.is_empty() => {
+            load_chaser(&dir.join(u), Some(&f.chaser.tip))?
+        }
+        (None, Some(base)) => crate::inline_chaser::build(
+            &file,
+            base,
+            &f.chaser.links,
+            &f.chaser.tip,
+            f.chaser.tip_offset_m,
+        )?,
+        _ => {
+            return Err(err(
+                "chaser",
+                "give either urdf, or base and links inline".into(),
+            ));
+        }
+    };
     let n = chaser.n();
     if !(f.chaser.tip_radius_m >= 0.0 && f.chaser.tip_radius_m.is_finite()) {
         return Err(err("chaser.tip_radius_m", "must be >= 0".into()));
