@@ -114,11 +114,18 @@ fn axisymmetric_body_precesses_at_the_analytic_rate() {
     );
 }
 
-/// 1-DOF impact: a free "tip body" (tip at its CoM) hits a box face head-on.
+/// 1-DOF Kelvin–Voigt impact with damping ratio `zeta` (reduced mass 1 kg, k = 1e4 N/m).
 fn restitution(zeta: f64) -> f64 {
-    let (m1, m2, k): (f64, f64, f64) = (2.0, 2.0, 1e4);
-    let m_star = m1 * m2 / (m1 + m2);
-    let c = zeta * 2.0 * (k * m_star).sqrt();
+    let c = zeta * 2.0 * (1e4f64 * 1.0).sqrt();
+    restitution_with(ContactLaw::KelvinVoigt {
+        stiffness: 1e4,
+        damping: c,
+    })
+}
+
+/// 1-DOF impact at 0.1 m/s: a free "tip body" (2 kg, tip at its CoM) hits a 2 kg box face head-on.
+fn restitution_with(law: ContactLaw) -> f64 {
+    let (m1, m2): (f64, f64) = (2.0, 2.0);
     let tipper = BodyInertia {
         mass: m1,
         com: Vector3::zeros(),
@@ -146,10 +153,7 @@ fn restitution(zeta: f64) -> f64 {
         chaser,
         target,
         tip_radius: 0.0,
-        law: ContactLaw::KelvinVoigt {
-            stiffness: k,
-            damping: c,
-        },
+        law,
         friction: Friction {
             mu: 0.0,
             slip_velocity: 1e-3,
@@ -193,6 +197,23 @@ fn clamped_restitution_table_of_method_3_3() {
         assert!(
             (e - e_table).abs() <= 0.01 * e_table,
             "zeta {zeta}: e = {e:.4}, table {e_table}"
+        );
+    }
+}
+
+#[test]
+fn hunt_crossley_low_speed_restitution() {
+    // e ≈ 1 - c_h v_in at low speed (Hunt & Crossley 1975, method.md 3.2).
+    for c_h in [0.2, 0.5] {
+        let e = restitution_with(ContactLaw::HuntCrossley {
+            stiffness: 1e5,
+            damping: c_h,
+            exponent: 1.5,
+        });
+        let expect = 1.0 - c_h * 0.1;
+        assert!(
+            (e - expect).abs() < 0.01 * expect,
+            "c_h {c_h}: e = {e:.4}, expected ~{expect}"
         );
     }
 }
