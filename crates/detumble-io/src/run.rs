@@ -39,16 +39,20 @@ pub fn csv_header(n: usize) -> Vec<String> {
     h
 }
 
+/// Appends one CSV row to `line` (cleared first) and writes it. Floats go through `ryu`
+/// (shortest round-trip form) into a reused buffer: `write!` per value was half the run time.
 fn csv_row(
     out: &mut impl Write,
+    line: &mut String,
+    vals: &mut Vec<f64>,
     phase: &str,
     s: &WorldState,
     tau: &DVector<f64>,
     o: &Observation,
 ) -> std::io::Result<()> {
-    let mut v: Vec<f64> = Vec::with_capacity(64);
+    let v = vals;
+    v.clear();
     let c = &s.chaser;
-    v.push(s.t);
     v.extend(c.r_b_w.iter());
     v.extend([c.quat_b_w.w, c.quat_b_w.i, c.quat_b_w.j, c.quat_b_w.k]);
     v.extend(
@@ -75,12 +79,23 @@ fn csv_row(
     );
     v.extend(o.p_w.iter().chain(o.l_w.iter()));
     v.push(o.kinetic_energy);
-    write!(out, "{}", v[0])?;
-    write!(out, ",{phase}")?;
-    for x in &v[1..] {
-        write!(out, ",{x}")?;
+    let mut fmt = ryu::Buffer::new();
+    line.clear();
+    line.push_str(fmt.format(s.t));
+    line.push(',');
+    line.push_str(phase);
+    for x in v.iter() {
+        line.push(',');
+        // Negative zero and non-finite values print as the CSV readers expect.
+        let x = *x + 0.0;
+        if x.is_finite() {
+            line.push_str(fmt.format_finite(x))
+        } else {
+            line.push_str("NaN")
+        }
     }
-    writeln!(out)
+    line.push('\n');
+    out.write_all(line.as_bytes())
 }
 
 /// What a run produced.
@@ -154,7 +169,10 @@ pub fn run(
     let mut abort: Option<String> = None;
     let started = Instant::now();
     let mut o = o0;
-    csv_row(&mut csv, ctrl.phase(), &s, &tau, &o).map_err(io_err(&csv_tmp))?;
+    let mut line = String::with_capacity(2048);
+    let mut vals = Vec::with_capacity(128);
+    csv_row(&mut csv, &mut line, &mut vals, ctrl.phase(), &s, &tau, &o)
+        .map_err(io_err(&csv_tmp))?;
     for k in 0..steps {
         if k % sc.control_every == 0 {
             ctrl.update(
@@ -184,7 +202,8 @@ pub fn run(
         max_wact = max_wact.max(s.acc.w_act.abs());
         de = de.max((o.kinetic_energy - o0.kinetic_energy - s.acc.w_act - s.acc.w_contact).abs());
         if (k + 1) % sc.log_every == 0 {
-            csv_row(&mut csv, ctrl.phase(), &s, &tau, &o).map_err(io_err(&csv_tmp))?;
+            csv_row(&mut csv, &mut line, &mut vals, ctrl.phase(), &s, &tau, &o)
+                .map_err(io_err(&csv_tmp))?;
         }
         if k % 1000 == 0 {
             progress(k as f64 / steps as f64);
