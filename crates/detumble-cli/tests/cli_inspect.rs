@@ -200,51 +200,40 @@ fn bad_urdfs_exit_2_with_one_line() {
     expect_input_error(&urdf(&cycle), None, &["root"]);
 }
 
+fn expect_bad_state(json: &str, needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let state = write(dir.path(), "s.json", json);
+    let out = detumble(&[
+        "inspect",
+        "--model",
+        "models/planar_chaser.urdf",
+        "--state",
+        &state,
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(needle) && err.contains("s.json"),
+        "'{needle}' missing: {err}"
+    );
+}
+
 #[test]
 fn bad_state_exits_2() {
-    let dir = tempfile::tempdir().unwrap();
-    let state = write(
-        dir.path(),
-        "s.json",
-        r#"{"R0":[0,0,0],"quat_wxyz":[1,0.2,0,0],"q":[0,0,0],"v0":[0,0,0],"w0":[0,0,0],"qd":[0,0,0]}"#,
+    let ok = r#""R0":[0,0,0],"v0":[0,0,0],"w0":[0,0,0],"qd":[0,0,0]"#;
+    expect_bad_state(
+        &format!(r#"{{{ok},"quat_wxyz":[1,0.2,0,0],"q":[0,0,0]}}"#),
+        "quat_wxyz",
     );
-    let out = detumble(&[
-        "inspect",
-        "--model",
-        "models/planar_chaser.urdf",
-        "--state",
-        &state,
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("quat_wxyz"));
-    let state = write(
-        dir.path(),
-        "t.json",
-        r#"{"R0":[0,0,0],"quat_wxyz":[1,0,0,0],"q":[0,0],"v0":[0,0,0],"w0":[0,0,0],"qd":[0,0,0]}"#,
+    expect_bad_state(
+        &format!(r#"{{{ok},"quat_wxyz":[1,0,0,0],"q":[0,0]}}"#),
+        "field 'q'",
     );
-    let out = detumble(&[
-        "inspect",
-        "--model",
-        "models/planar_chaser.urdf",
-        "--state",
-        &state,
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("field 'q'"));
-    let state = write(
-        dir.path(),
-        "u.json",
-        r#"{"R0":[0,0,0],"quat_wxyz":[1,0,0,0],"q":[0,0,0],"v0":[0,0,0],"w0":[0,0,0],"qd":[0,0,0],"extra":1}"#,
+    expect_bad_state(
+        &format!(r#"{{{ok},"quat_wxyz":[1,0,0,0],"q":[0,0,0],"extra":1}}"#),
+        "extra",
     );
-    let out = detumble(&[
-        "inspect",
-        "--model",
-        "models/planar_chaser.urdf",
-        "--state",
-        &state,
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("extra"));
+    expect_bad_state(r#"{"R0":[0,0,0]"#, "s.json:1:");
 }
 
 #[test]
