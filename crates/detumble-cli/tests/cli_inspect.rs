@@ -2,27 +2,10 @@
 //! every documented field for a planar, a 3D and a zero-joint model; bad input exits with code 2
 //! and one line naming the file, the element and the reason.
 
+mod common;
+
+use common::{assert_input_error, detumble, write};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn detumble(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_detumble"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
 
 fn state_json(n: usize) -> String {
     let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.2 * i as f64).collect();
@@ -127,14 +110,7 @@ fn expect_input_error(text: &str, tip: Option<&str>, needles: &[&str]) {
     if let Some(t) = tip {
         args.extend(["--tip", t]);
     }
-    let out = detumble(&args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
-    assert!(err.contains("bad.urdf"), "names the file: {err}");
-    for n in needles {
-        assert!(err.contains(n), "'{n}' missing in: {err}");
-    }
+    assert_input_error(&detumble(&args), "bad.urdf", needles);
 }
 
 #[test]
@@ -210,12 +186,7 @@ fn expect_bad_state(json: &str, needle: &str) {
         "--state",
         &state,
     ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains(needle) && err.contains("s.json"),
-        "'{needle}' missing: {err}"
-    );
+    assert_input_error(&out, "s.json", &[needle]);
 }
 
 #[test]

@@ -2,21 +2,10 @@
 //! columns, in order) and a summary reporting the momentum drift; malformed scenarios exit with
 //! code 2 and one line naming the problem.
 
+mod common;
+
+use common::{assert_input_error, detumble, root};
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn detumble(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_detumble"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
 
 #[test]
 fn run_passive_impact_writes_csv_and_summary() {
@@ -86,13 +75,7 @@ fn bad(edit: impl Fn(&str) -> String, needles: &[&str]) {
         "--out",
         dir.path().join("o").to_str().unwrap(),
     ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(err.contains("bad.toml"), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "'{n}' missing: {err}");
-    }
+    assert_input_error(&o, "bad.toml", needles);
 }
 
 #[test]

@@ -1,11 +1,9 @@
 //! The docs stay true: every path ARCHITECTURE.md names exists, and .ci/run runs the exact test
 //! command the README gives.
 
-use std::path::PathBuf;
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use common::root;
 
 #[test]
 fn architecture_paths_exist() {

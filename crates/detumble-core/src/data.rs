@@ -137,9 +137,4 @@ impl ChaserData {
             schur_inv_diag: vec![0.0; n],
         }
     }
-
-    /// H_b, the 6 x 6 base block of H (copy).
-    pub fn h_b(&self) -> nalgebra::Matrix6<f64> {
-        self.h.fixed_view::<6, 6>(0, 0).into_owned()
-    }
 }

@@ -1,4 +1,4 @@
-//! Small 3D helpers: skew matrices, URDF roll-pitch-yaw, axis-angle rotations, quaternions.
+//! Small 3D helpers: skew matrices, URDF roll-pitch-yaw, quaternions.
 //!
 //! Owns only pure functions on nalgebra fixed-size types; knows nothing of models or states.
 //! Quaternions are Hamilton, scalar first in files (`w, x, y, z`), and map body vectors into the
@@ -28,25 +28,6 @@ pub fn rpy_to_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
         -sp,
         cp * sr,
         cp * cr,
-    )
-}
-
-/// Rotation by `angle` about the unit axis `a` (Rodrigues), given `sin` and `cos` of the angle so
-/// that callers that already have them (the kinematics pass) do not evaluate them twice.
-#[inline]
-pub fn axis_rotation_sc(a: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
-    let t = 1.0 - c;
-    let (x, y, z) = (a.x, a.y, a.z);
-    Matrix3::new(
-        t * x * x + c,
-        t * x * y - s * z,
-        t * x * z + s * y,
-        t * x * y + s * z,
-        t * y * y + c,
-        t * y * z - s * x,
-        t * x * z - s * y,
-        t * y * z + s * x,
-        t * z * z + c,
     )
 }
 
@@ -89,15 +70,6 @@ mod tests {
         let expect = UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]);
         assert_relative_eq!(r, *expect.to_rotation_matrix().matrix(), epsilon = 1e-14);
         assert_relative_eq!(r * r.transpose(), Matrix3::identity(), epsilon = 1e-14);
-    }
-
-    #[test]
-    fn axis_rotation_matches_nalgebra() {
-        let a = Vector3::new(1.0, 2.0, -0.5).normalize();
-        let ang: f64 = 0.77;
-        let r = axis_rotation_sc(&a, ang.sin(), ang.cos());
-        let expect = UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(a), ang);
-        assert_relative_eq!(r, *expect.to_rotation_matrix().matrix(), epsilon = 1e-14);
     }
 
     #[test]

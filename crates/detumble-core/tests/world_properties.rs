@@ -6,10 +6,10 @@ mod common;
 
 use common::*;
 use detumble_core::algo::{kinematics, momentum};
-use detumble_core::contact::{ContactLaw, Friction};
+use detumble_core::contact::ContactLaw;
 use detumble_core::control::{Controller, JointHold, Measurement, NoControl};
 use detumble_core::integrate::{ChaserRk4, rk4_step};
-use detumble_core::sim::{self, Accumulators, WorldData, WorldModel, WorldState};
+use detumble_core::sim::{self, Accumulators, WorldData, WorldState};
 use detumble_core::target::{Geometry, TargetModel};
 use detumble_core::{
     BodyInertia, ChaserData, ChaserLoads, ChaserModel, ChaserState, ModelBuilder, TipSpec,
@@ -149,16 +149,7 @@ fn restitution_with(law: ContactLaw) -> f64 {
         },
     )
     .unwrap();
-    let model = WorldModel {
-        chaser,
-        target,
-        tip_radius: 0.0,
-        law,
-        friction: Friction {
-            mu: 0.0,
-            slip_velocity: 1e-3,
-        },
-    };
+    let model = point_tip_world(chaser, target, law, 0.0);
     let mut a = ChaserState::zeros(&model.chaser);
     a.r_b_w = Vector3::new(-0.101, 0.0, 0.0);
     a.v_b_w = Vector3::new(0.1, 0.0, 0.0);
@@ -250,6 +241,8 @@ struct Balance {
     l_rel: f64,
     energy_rel: f64,
     impulse: f64,
+    /// Largest |f - λ n| seen: the tangential (friction) part of the contact force, N.
+    max_tangential_force: f64,
 }
 
 fn run_passive(
@@ -262,7 +255,7 @@ fn run_passive(
     let mut d = WorldData::new(&model, &s);
     let o0 = sim::observe(&model, &mut d, &s);
     let mut tau = DVector::zeros(3);
-    let (mut dp, mut dl, mut de) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut dp, mut dl, mut de, mut ft) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for _ in 0..(seconds / 1e-3).round() as usize {
         let f = d.contact.force_on_tip_w;
         controller.update(
@@ -278,6 +271,8 @@ fn run_passive(
         dl = dl.max((o.l_w - o0.l_w).norm() / o0.l_w.norm());
         let resid = o.kinetic_energy - o0.kinetic_energy - s.acc.w_act - s.acc.w_contact;
         de = de.max(resid.abs() / o0.kinetic_energy.max(s.acc.w_act.abs()));
+        let c = &o.contact;
+        ft = ft.max((c.force_on_tip_w - c.prox.normal_w * c.lambda).norm());
     }
     let impulse = s.acc.impulse;
     assert!(impulse > 0.0, "the run must include an impact");
@@ -287,6 +282,7 @@ fn run_passive(
             l_rel: dl,
             energy_rel: de,
             impulse,
+            max_tangential_force: ft,
         },
         s,
     )
@@ -326,27 +322,24 @@ fn passive_impact_conserves_momentum_and_balances_energy() {
 }
 
 #[test]
-fn friction_mu_zero_is_bit_identical_and_friction_conserves_momentum() {
-    let (_, a) = run_passive(&mut NoControl, 20.0, 0.0, 2.5);
-    let (model, mut s) = planar_world(20.0, 0.0, 5.0);
-    // Same run through the friction code path with μ = 0 explicitly.
-    let model = WorldModel {
-        friction: Friction {
-            mu: 0.0,
-            slip_velocity: 0.05,
-        },
-        ..model
-    };
-    let mut d = WorldData::new(&model, &s);
-    let tau = DVector::zeros(3);
-    for _ in 0..2500 {
-        sim::step(&model, &mut d, &mut s, &tau, 1e-3).unwrap();
-    }
+fn friction_mu_zero_adds_nothing_and_friction_conserves_momentum() {
+    // μ = 0: the contact force is exactly λ n at every step (bit for bit), so the frictionless
+    // case is the friction code with μ = 0 and nothing else.
+    let (a, sa) = run_passive(&mut NoControl, 20.0, 0.0, 4.0);
     assert_eq!(
-        a, s,
-        "mu = 0 must reproduce the frictionless run bit for bit"
+        a.max_tangential_force.to_bits(),
+        0.0f64.to_bits(),
+        "tangential force {:e}",
+        a.max_tangential_force
     );
-    let (b, _) = run_passive(&mut NoControl, 20.0, 0.3, 4.0);
+    let (b, sb) = run_passive(&mut NoControl, 20.0, 0.3, 4.0);
+    // The face slides under the tip, so friction acts and changes the outcome.
+    assert!(
+        b.max_tangential_force > 0.1,
+        "friction force {}",
+        b.max_tangential_force
+    );
+    assert!((sa.target.omega_b_w - sb.target.omega_b_w).norm() > 1e-6);
     assert!(
         b.p_rel < 1e-9 && b.l_rel < 1e-9,
         "with friction: P {:e}, L {:e}",
@@ -372,19 +365,11 @@ fn passive_impact_with_zero_damping_keeps_total_energy() {
 fn integrator_order_rk4() {
     // Smooth run (no contact): chaser in 3D with joint motion and a tumbling target.
     let chaser = chain3d(4, &[], 3);
-    let model = WorldModel {
-        chaser: chaser.clone(),
-        target: target_box(),
-        tip_radius: 0.0,
-        law: ContactLaw::KelvinVoigt {
-            stiffness: 1e4,
-            damping: 20.0,
-        },
-        friction: Friction {
-            mu: 0.0,
-            slip_velocity: 1e-3,
-        },
+    let law = ContactLaw::KelvinVoigt {
+        stiffness: 1e4,
+        damping: 20.0,
     };
+    let model = point_tip_world(chaser.clone(), target_box(), law, 0.0);
     let mut t = ChaserState::zeros(&model.target.body);
     t.r_b_w = Vector3::new(50.0, 0.0, 0.0);
     t.omega_b_w = Vector3::new(0.3, 0.5, -0.4);

@@ -100,6 +100,17 @@ pub fn forward_dynamics(
 ) -> Result<(), usize> {
     kinematics::forward_kinematics(model, data, state);
     kinematics::velocities(model, data, state);
+    forward_dynamics_from_kinematics(model, data, state, loads)
+}
+
+/// Forward dynamics when `data` already holds the poses and velocities of `state` (callers that
+/// needed the kinematics first, like the world's contact pass, do not compute them twice).
+pub fn forward_dynamics_from_kinematics(
+    model: &ChaserModel,
+    data: &mut ChaserData,
+    state: &ChaserState,
+    loads: &ChaserLoads,
+) -> Result<(), usize> {
     crba::crba(model, data);
     rnea::bias(model, data, state);
     solve_accelerations(model, data, loads)

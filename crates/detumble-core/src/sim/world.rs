@@ -106,7 +106,7 @@ pub struct WorldData {
     pub chaser: ChaserData,
     /// Target workspace.
     pub target: ChaserData,
-    /// Contact of the last evaluated state.
+    /// Contact of the last state passed to [`observe`].
     pub contact: ContactSample,
     chaser_loads: ChaserLoads,
     target_loads: ChaserLoads,
@@ -146,7 +146,8 @@ impl WorldData {
     }
 }
 
-/// Kinematics of both bodies and the contact at `s` (writes `data.contact`).
+/// Poses and velocities of both bodies, then the contact at `s`. The derivative reuses these
+/// kinematics for the forward dynamics of the same state.
 fn contact_at(
     model: &WorldModel,
     dc: &mut ChaserData,
@@ -156,6 +157,7 @@ fn contact_at(
     kinematics::forward_kinematics(&model.chaser, dc, &s.chaser);
     kinematics::velocities(&model.chaser, dc, &s.chaser);
     kinematics::forward_kinematics(&model.target.body, dt, &s.target);
+    kinematics::velocities(&model.target.body, dt, &s.target);
     let tip_body = model.chaser.tip.as_ref().map_or(0, |t| t.body);
     let prox = detect(
         &model.target.geometry,
@@ -207,9 +209,9 @@ fn derivative(
     // On the target: -f at c.
     let m_t = (c - s.target.r_b_w).cross(&(-f));
     lt.f_b_w = Vector6::new(-f.x, -f.y, -f.z, m_t.x, m_t.y, m_t.z);
-    forward::forward_dynamics(&model.chaser, dc, &s.chaser, lc)
+    forward::forward_dynamics_from_kinematics(&model.chaser, dc, &s.chaser, lc)
         .map_err(|pivot| StepError::Singular { t: s.t, pivot })?;
-    forward::forward_dynamics(&model.target.body, dt, &s.target, lt)
+    forward::forward_dynamics_from_kinematics(&model.target.body, dt, &s.target, lt)
         .map_err(|pivot| StepError::Singular { t: s.t, pivot })?;
     kc.set(&s.chaser, &dc.udot);
     kt.set(&s.target, &dt.udot);
@@ -325,7 +327,6 @@ pub struct Observation {
 pub fn observe(model: &WorldModel, data: &mut WorldData, s: &WorldState) -> Observation {
     let cs = contact_at(model, &mut data.chaser, &mut data.target, s);
     data.contact = cs;
-    kinematics::velocities(&model.target.body, &mut data.target, &s.target);
     let a = momentum::momentum_energy(&model.chaser, &data.chaser);
     let b = momentum::momentum_energy(&model.target.body, &data.target);
     let w = s.target.omega_b_w;

@@ -139,23 +139,34 @@ pub fn target_box() -> TargetModel {
     .unwrap()
 }
 
-/// Planar chaser + box target, Kelvin–Voigt contact, the method.md section 6 initial state:
-/// tip 3 cm off the face x_t = -0.5 at y_t = 0.3, target spinning at `omega_deg_s`.
-pub fn planar_world(damping: f64, mu: f64, omega_deg_s: f64) -> (WorldModel, WorldState) {
-    let chaser = planar3();
-    let model = WorldModel {
-        chaser: chaser.clone(),
-        target: target_box(),
+/// A world with a point tip and no friction unless `mu > 0`.
+pub fn point_tip_world(
+    chaser: ChaserModel,
+    target: TargetModel,
+    law: ContactLaw,
+    mu: f64,
+) -> WorldModel {
+    WorldModel {
+        chaser,
+        target,
         tip_radius: 0.0,
-        law: ContactLaw::KelvinVoigt {
-            stiffness: 1e4,
-            damping,
-        },
+        law,
         friction: Friction {
             mu,
             slip_velocity: 1e-3,
         },
+    }
+}
+
+/// Planar chaser + box target, Kelvin–Voigt contact, the method.md section 6 initial state:
+/// tip 3 cm off the face x_t = -0.5 at y_t = 0.3, target spinning at `omega_deg_s`.
+pub fn planar_world(damping: f64, mu: f64, omega_deg_s: f64) -> (WorldModel, WorldState) {
+    let chaser = planar3();
+    let law = ContactLaw::KelvinVoigt {
+        stiffness: 1e4,
+        damping,
     };
+    let model = point_tip_world(chaser.clone(), target_box(), law, mu);
     let mut c = ChaserState::zeros(&chaser);
     c.q = DVector::from_vec(vec![
         67.23f64.to_radians(),

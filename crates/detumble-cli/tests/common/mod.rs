@@ -1,0 +1,35 @@
+//! Helpers shared by the CLI tests: the repository root, running the binary, writing inputs,
+//! and the input-error contract (exit code 2, one line naming the file and the problem).
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+pub fn detumble(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_detumble"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+pub fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+/// Exit code 2, exactly one line on stderr, naming `file` and containing every needle.
+pub fn assert_input_error(out: &Output, file: &str, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(err.contains(file), "names the file '{file}': {err}");
+    for n in needles {
+        assert!(err.contains(n), "'{n}' missing in: {err}");
+    }
+}
