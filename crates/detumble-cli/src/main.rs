@@ -43,9 +43,32 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
-        /// Override the scenario's controller (none, joint_hold).
+        /// Override the scenario's controller (hybrid, pid, impedance, none, joint_hold).
         #[arg(long)]
         controller: Option<String>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The planar detumbling demo (method.md section 6) with the hybrid controller: every output.
+    Demo {
+        /// Output directory.
+        #[arg(long, default_value = "detumble-demo")]
+        out: PathBuf,
+        /// Scenario to use instead of the built-in scenarios/planar_detumble.toml.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Run a scenario under every controller (hybrid, pid, impedance, none) and tabulate them.
+    Compare {
+        /// Scenario TOML (needs a [controller.task] section).
+        scenario: PathBuf,
+        /// Output directory (one subdirectory per controller, plus comparison.csv).
+        #[arg(long, default_value = "detumble-compare")]
+        out: PathBuf,
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
@@ -110,6 +133,16 @@ fn main() -> ExitCode {
             controller,
             quiet,
         } => run::run(&scenario, &out, controller.as_deref(), quiet),
+        Command::Demo {
+            out,
+            scenario,
+            quiet,
+        } => run::demo(scenario.as_deref(), &out, quiet),
+        Command::Compare {
+            scenario,
+            out,
+            quiet,
+        } => run::compare(&scenario, &out, quiet),
         Command::BenchDynamics { model, tip, iters } => {
             detumble_io::urdf::load_chaser(&model, tip.as_deref())
                 .map_err(Failure::from)

@@ -51,10 +51,29 @@ pub fn quat_rate_world(q: &Quaternion<f64>, omega_w: &Vector3<f64>) -> Quaternio
     Quaternion::from_parts(0.0, *omega_w) * q * 0.5
 }
 
+/// `log(R)^∨`: the rotation vector (axis times angle, |angle| ≤ π) of a rotation matrix. Goes
+/// through a quaternion (Shepperd's method), which stays finite where `acos` of the trace would
+/// not (a trace a rounding error above 3).
+pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
+    let q = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(*r));
+    q.scaled_axis()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn rotation_log_inverts_exp_and_is_finite_at_identity() {
+        let v = Vector3::new(0.3, -0.2, 1.1);
+        let r = *UnitQuaternion::from_scaled_axis(v)
+            .to_rotation_matrix()
+            .matrix();
+        assert_relative_eq!(rotation_log(&r), v, epsilon = 1e-14);
+        let near = Matrix3::identity() * (1.0 + 1e-16);
+        assert!(rotation_log(&near).iter().all(|x| x.is_finite()));
+    }
 
     #[test]
     fn skew_is_cross_product() {

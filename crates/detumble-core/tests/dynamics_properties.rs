@@ -231,3 +231,43 @@ fn zero_joint_body_is_a_free_rigid_body() {
         epsilon = 1e-12
     );
 }
+
+/// The zero-joint fast path of the forward dynamics equals the general CRBA + RNEA + block
+/// solve on the same free body (with base and tip wrenches).
+#[test]
+fn free_body_fast_path_matches_general_solve() {
+    let body = detumble_core::BodyInertia {
+        mass: 150.0,
+        com: Vector3::zeros(),
+        inertia: nalgebra::Matrix3::new(12.5, 0.3, -0.2, 0.3, 17.0, 0.4, -0.2, 0.4, 20.5),
+    };
+    let model = detumble_core::ModelBuilder::new("box", "box", body)
+        .tip(detumble_core::TipSpec {
+            name: "pt".into(),
+            body: 0,
+            rot: nalgebra::Matrix3::identity(),
+            pos: Vector3::new(-0.5, 0.3, 0.1),
+        })
+        .build()
+        .unwrap();
+    for seed in 0..20 {
+        let s = random_state(&model, 100 + seed, false);
+        let mut loads = ChaserLoads::zeros(&model);
+        loads.f_b_w = Vector6::new(1.0, -2.0, 0.5, 0.3, 0.1, -0.4) * (seed as f64 * 0.1);
+        loads.f_h_w = Vector6::new(-3.0, 0.2, 1.0, 0.05, -0.1, 0.2);
+        let mut fast = ChaserData::new(&model);
+        forward::forward_dynamics(&model, &mut fast, &s, &loads).unwrap();
+        let mut general = ChaserData::new(&model);
+        kinematics::forward_kinematics(&model, &mut general, &s);
+        kinematics::velocities(&model, &mut general, &s);
+        detumble_core::algo::crba::crba(&model, &mut general);
+        detumble_core::algo::rnea::bias(&model, &mut general, &s);
+        forward::solve_accelerations(&model, &mut general, &loads).unwrap();
+        assert_relative_eq!(
+            fast.udot,
+            general.udot,
+            max_relative = 1e-12,
+            epsilon = 1e-14
+        );
+    }
+}

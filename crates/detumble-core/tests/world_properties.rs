@@ -407,3 +407,23 @@ fn integrator_order_rk4() {
         "error ratio {ratio} (errors {e1:e}, {e2:e})"
     );
 }
+
+/// `step_observed` reuses the observation's kinematics for the first RK4 stage; it must give
+/// the same bits as `step`, through contact and with torques.
+#[test]
+fn step_observed_is_bit_identical_to_step() {
+    let (model, s0) = common::planar_world(20.0, 0.2, 5.0);
+    let tau = nalgebra::DVector::from_vec(vec![0.0, 0.0, 0.01]);
+    let (mut a, mut b) = (s0.clone(), s0.clone());
+    let mut da = WorldData::new(&model, &a);
+    let mut db = WorldData::new(&model, &b);
+    let mut touched = false;
+    for _ in 0..3000 {
+        sim::step(&model, &mut da, &mut a, &tau, 1e-3).unwrap();
+        let o = sim::observe(&model, &mut db, &b);
+        touched |= o.contact.lambda > 0.0;
+        sim::step_observed(&model, &mut db, &mut b, &tau, 1e-3).unwrap();
+        assert_eq!(a, b);
+    }
+    assert!(touched, "the run must pass through contact");
+}

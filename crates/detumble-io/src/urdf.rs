@@ -254,3 +254,65 @@ impl<'a> Builder<'a> {
         })
     }
 }
+
+/// Mass (kg), inertia about the CoM (target frame) and collision-box half extents of a target.
+pub type TargetInertial = (f64, Matrix3<f64>, Option<Vector3<f64>>);
+
+/// A target from a one-link URDF: mass, inertia about the link origin (which must be the CoM:
+/// the target frame is its CoM frame) and, if the link has a `<collision>` box at the origin,
+/// its half extents.
+pub fn load_target(path: &Path) -> Result<TargetInertial, LoadError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| LoadError::Read {
+        file: file.clone(),
+        reason: e.to_string(),
+    })?;
+    let robot = urdf_rs::read_from_string(&text).map_err(|e| LoadError::Urdf {
+        file: file.clone(),
+        reason: first_line(&e.to_string()),
+    })?;
+    let structure = |element: String, reason: &str| LoadError::Structure {
+        file: file.clone(),
+        element,
+        reason: reason.into(),
+    };
+    if robot.links.len() != 1 || !robot.joints.is_empty() {
+        return Err(structure(
+            "robot".into(),
+            "a target must be a single link without joints",
+        ));
+    }
+    let link = &robot.links[0];
+    let body = link_inertia(link, &file)?;
+    body.validate(&link.name)
+        .map_err(|source| LoadError::Model {
+            file: file.clone(),
+            source,
+        })?;
+    if body.com.norm() > 1e-12 {
+        return Err(structure(
+            format!("link '{}'", link.name),
+            "the inertial origin must be at the link origin (the target frame is its CoM frame)",
+        ));
+    }
+    let mut half = None;
+    for c in &link.collision {
+        if let urdf_rs::Geometry::Box { size } = &c.geometry {
+            let at_origin = c
+                .origin
+                .xyz
+                .0
+                .iter()
+                .chain(c.origin.rpy.0.iter())
+                .all(|x| x.abs() < 1e-12);
+            if !at_origin {
+                return Err(structure(
+                    format!("link '{}' collision", link.name),
+                    "the collision box must sit at the link origin without rotation",
+                ));
+            }
+            half = Some(Vector3::from(size.0) * 0.5);
+        }
+    }
+    Ok((body.mass, body.inertia, half))
+}

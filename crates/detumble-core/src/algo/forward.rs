@@ -111,7 +111,38 @@ pub fn forward_dynamics_from_kinematics(
     state: &ChaserState,
     loads: &ChaserLoads,
 ) -> Result<(), usize> {
+    if model.n() == 0 {
+        return free_body(model, data, state, loads);
+    }
     crba::crba(model, data);
     rnea::bias(model, data, state);
     solve_accelerations(model, data, loads)
+}
+
+/// A zero-joint model (the target) is one rigid body: Newton–Euler about its CoM,
+/// `m v̇ = F`, `I ω̇ = N - ω × I ω`, which is what CRBA + RNEA + the block solve reduce to for
+/// n = 0 (a test checks the two agree), at a fraction of the cost. Fills only `udot`.
+fn free_body(
+    model: &ChaserModel,
+    data: &mut ChaserData,
+    state: &ChaserState,
+    loads: &ChaserLoads,
+) -> Result<(), usize> {
+    let mut f = Vector3::new(loads.f_b_w[0], loads.f_b_w[1], loads.f_b_w[2]);
+    let mut n = Vector3::new(loads.f_b_w[3], loads.f_b_w[4], loads.f_b_w[5]);
+    if model.tip.is_some() {
+        let fh = Vector3::new(loads.f_h_w[0], loads.f_h_w[1], loads.f_h_w[2]);
+        let mh = Vector3::new(loads.f_h_w[3], loads.f_h_w[4], loads.f_h_w[5]);
+        f += fh;
+        n += mh + (data.tip_pos_w - data.com_w[0]).cross(&fh);
+    }
+    let w = state.omega_b_w;
+    let i_w = data.inertia_w[0];
+    let Some(i_inv) = i_w.try_inverse() else {
+        return Err(0);
+    };
+    let a = f / model.base.mass;
+    let al = i_inv * (n - w.cross(&(i_w * w)));
+    data.udot.as_mut_slice()[0..6].copy_from_slice(&[a.x, a.y, a.z, al.x, al.y, al.z]);
+    Ok(())
 }

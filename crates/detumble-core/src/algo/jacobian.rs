@@ -41,3 +41,18 @@ pub fn tip_jacobian(model: &ChaserModel, data: &mut ChaserData) {
         }
     }
 }
+
+/// The velocity-product part of the tip acceleration, `J̇ u` = `[a_h; α_h]` with `u̇ = 0`
+/// (classical acceleration of the tip point and angular acceleration, inertial). Reads the
+/// accelerations [`super::rnea::bias`] leaves in its scratch, so call it right after `bias`.
+pub fn tip_bias_acceleration(model: &ChaserModel, data: &ChaserData) -> nalgebra::Vector6<f64> {
+    let Some(tip) = &model.tip else {
+        return nalgebra::Vector6::zeros();
+    };
+    let k = tip.body;
+    let w = data.omega_w[k];
+    let al = data.acc_ang[k];
+    let d = data.tip_pos_w - data.origin_w[k];
+    let a = data.acc_origin[k] + al.cross(&d) + w.cross(&w.cross(&d));
+    nalgebra::Vector6::new(a.x, a.y, a.z, al.x, al.y, al.z)
+}

@@ -9,5 +9,5 @@ mod world;
 
 pub use world::{
     Accumulators, ContactSample, Observation, StepError, WorldData, WorldModel, WorldState,
-    observe, step,
+    observe, step, step_observed,
 };

@@ -114,6 +114,8 @@ pub struct WorldData {
     kt: [Deriv; 4],
     ka: [Accumulators; 4],
     stage: WorldState,
+    observed: bool,
+    observed_t: f64,
 }
 
 impl WorldData {
@@ -142,6 +144,8 @@ impl WorldData {
             kt: [dt.clone(), dt.clone(), dt.clone(), dt],
             ka: [Accumulators::default(); 4],
             stage: init.clone(),
+            observed: false,
+            observed_t: f64::NAN,
         }
     }
 }
@@ -198,8 +202,13 @@ fn derivative(
     kc: &mut Deriv,
     kt: &mut Deriv,
     ka: &mut Accumulators,
+    pre: Option<ContactSample>,
 ) -> Result<ContactSample, StepError> {
-    let cs = contact_at(model, dc, dt, s);
+    // `pre`: the contact of `s` with its kinematics already in `dc`/`dt` (see `observe`).
+    let cs = match pre {
+        Some(cs) => cs,
+        None => contact_at(model, dc, dt, s),
+    };
     let f = cs.force_on_tip_w;
     let c = cs.prox.point_w;
     // On the tip: force f at c, i.e. moment (c - p_h) × f about the tip point.
@@ -249,6 +258,33 @@ pub fn step(
     tau: &DVector<f64>,
     dt: f64,
 ) -> Result<(), StepError> {
+    data.observed = false;
+    step_inner(model, data, state, tau, dt)
+}
+
+/// [`step`] for a state that [`observe`] has just seen, unchanged since: the first RK4 stage
+/// reuses the observation's kinematics and contact instead of recomputing them (bit-identical
+/// results, one kinematics pass fewer per step).
+pub fn step_observed(
+    model: &WorldModel,
+    data: &mut WorldData,
+    state: &mut WorldState,
+    tau: &DVector<f64>,
+    dt: f64,
+) -> Result<(), StepError> {
+    step_inner(model, data, state, tau, dt)
+}
+
+fn step_inner(
+    model: &WorldModel,
+    data: &mut WorldData,
+    state: &mut WorldState,
+    tau: &DVector<f64>,
+    dt: f64,
+) -> Result<(), StepError> {
+    let pre =
+        (data.observed && data.observed_t.to_bits() == state.t.to_bits()).then_some(data.contact);
+    data.observed = false;
     let WorldData {
         chaser: dc,
         target: dtg,
@@ -263,13 +299,13 @@ pub fn step(
     let [c1, c2, c3, c4] = kc;
     let [t1, t2, t3, t4] = kt;
     let [a1, a2, a3, a4] = ka;
-    derivative(model, dc, dtg, lc, lt, state, tau, c1, t1, a1)?;
+    derivative(model, dc, dtg, lc, lt, state, tau, c1, t1, a1, pre)?;
     advance_world(state, c1, t1, a1, 0.5 * dt, stage);
-    derivative(model, dc, dtg, lc, lt, stage, tau, c2, t2, a2)?;
+    derivative(model, dc, dtg, lc, lt, stage, tau, c2, t2, a2, None)?;
     advance_world(state, c2, t2, a2, 0.5 * dt, stage);
-    derivative(model, dc, dtg, lc, lt, stage, tau, c3, t3, a3)?;
+    derivative(model, dc, dtg, lc, lt, stage, tau, c3, t3, a3, None)?;
     advance_world(state, c3, t3, a3, dt, stage);
-    derivative(model, dc, dtg, lc, lt, stage, tau, c4, t4, a4)?;
+    derivative(model, dc, dtg, lc, lt, stage, tau, c4, t4, a4, None)?;
     c1.combine(c2, c3, c4);
     t1.combine(t2, t3, t4);
     a1.axpy(2.0, a2);
@@ -327,6 +363,8 @@ pub struct Observation {
 pub fn observe(model: &WorldModel, data: &mut WorldData, s: &WorldState) -> Observation {
     let cs = contact_at(model, &mut data.chaser, &mut data.target, s);
     data.contact = cs;
+    data.observed = true;
+    data.observed_t = s.t;
     let a = momentum::momentum_energy(&model.chaser, &data.chaser);
     let b = momentum::momentum_energy(&model.target.body, &data.target);
     let w = s.target.omega_b_w;

@@ -3,15 +3,20 @@
 //! reason. Degrees appear only in keys ending `_deg`/`_deg_s` and are converted here.
 //! Paths in the scenario (the chaser URDF) are relative to the scenario file.
 
+mod contact;
+mod controller;
+
+pub use controller::{ControllerKind, ControllerSpec};
+
 use crate::error::LoadError;
 use crate::urdf::load_chaser;
-use detumble_core::algo::forward;
-use detumble_core::contact::{ContactLaw, Friction, damping_for_restitution, detect};
+use contact::ContactSec;
+use detumble_core::ChaserState;
+use detumble_core::contact::{ContactLaw, Friction};
 use detumble_core::math::quat_from_wxyz;
 use detumble_core::sim::{Accumulators, WorldModel, WorldState};
 use detumble_core::target::{Geometry, TargetModel};
-use detumble_core::{ChaserData, ChaserLoads, ChaserState};
-use nalgebra::{DVector, Matrix3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DVector, Matrix3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -23,7 +28,7 @@ struct File {
     target: TargetSec,
     contact: ContactSec,
     sim: SimSec,
-    controller: ControllerSec,
+    controller: controller::ControllerSec,
 }
 
 #[derive(Debug, Deserialize)]
@@ -62,8 +67,10 @@ struct ChaserInit {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TargetSec {
-    mass_kg: f64,
-    inertia_kg_m2: [[f64; 3]; 3],
+    /// One-link URDF (relative to the scenario) giving mass, inertia and a collision box.
+    urdf: Option<String>,
+    mass_kg: Option<f64>,
+    inertia_kg_m2: Option<[[f64; 3]; 3]>,
     box_half_extents_m: Option<[f64; 3]>,
     /// Face planes `[n_x, n_y, n_z, d]` with `n · x <= d` inside.
     faces: Option<Vec<[f64; 4]>>,
@@ -83,27 +90,6 @@ struct BodyInit {
     omega_rad_s: Option<[f64; 3]>,
 }
 
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
-#[serde(rename_all = "snake_case")]
-enum LawKind {
-    KelvinVoigt,
-    HuntCrossley,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ContactSec {
-    law: LawKind,
-    stiffness_n_m: f64,
-    damping_n_s_m: Option<f64>,
-    restitution: Option<f64>,
-    hunt_crossley_damping_s_m: Option<f64>,
-    exponent: Option<f64>,
-    #[serde(default)]
-    friction_mu: f64,
-    slip_velocity_m_s: Option<f64>,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SimSec {
@@ -111,37 +97,6 @@ struct SimSec {
     duration_s: f64,
     control_period_s: Option<f64>,
     log_every: Option<usize>,
-}
-
-/// Controller named in a scenario (the CLI may override it).
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum ControllerKind {
-    /// Zero joint torques.
-    None,
-    /// Joint PD to the initial angles.
-    JointHold,
-}
-
-impl std::str::FromStr for ControllerKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "none" => Ok(Self::None),
-            "joint_hold" => Ok(Self::JointHold),
-            other => Err(format!(
-                "unknown controller '{other}' (available: none, joint_hold)"
-            )),
-        }
-    }
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ControllerSec {
-    kind: ControllerKind,
-    kp_nm_rad: Option<f64>,
-    kd_nm_s_rad: Option<f64>,
 }
 
 /// A loaded, validated scenario.
@@ -161,10 +116,8 @@ pub struct Scenario {
     pub control_every: usize,
     /// Log every k-th step.
     pub log_every: usize,
-    /// Controller.
-    pub controller: ControllerKind,
-    /// Joint-hold gains (N m/rad, N m s/rad).
-    pub hold_gains: (f64, f64),
+    /// Controller choice and settings.
+    pub controller: ControllerSpec,
     /// How the contact damping was obtained (for the summary).
     pub contact_note: serde_json::Value,
 }
@@ -288,14 +241,25 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
     };
     // Target.
     let t = &f.target;
-    let inertia = Matrix3::from_fn(|r, c| t.inertia_kg_m2[r][c]);
+    let (mass, inertia, urdf_box) = match (&t.urdf, t.mass_kg, t.inertia_kg_m2) {
+        (Some(u), None, None) => crate::urdf::load_target(&dir.join(u))?,
+        (None, Some(m), Some(i)) => (m, Matrix3::from_fn(|r, c| i[r][c]), None),
+        _ => {
+            return Err(err(
+                "target",
+                "give either urdf, or mass_kg and inertia_kg_m2".into(),
+            ));
+        }
+    };
     if (inertia - inertia.transpose()).amax() > 1e-9 * inertia.amax() {
         return Err(err("target.inertia_kg_m2", "must be symmetric".into()));
     }
-    let geometry = match (&t.box_half_extents_m, &t.faces) {
-        (Some(h), None) => Geometry::Box {
-            half: Vector3::from(*h),
-        },
+    let box_half = t
+        .box_half_extents_m
+        .map(Vector3::from)
+        .or(if t.faces.is_none() { urdf_box } else { None });
+    let geometry = match (&box_half, &t.faces) {
+        (Some(h), None) => Geometry::Box { half: *h },
         (None, Some(fs)) if fs.len() >= 4 => Geometry::Polytope {
             faces: fs
                 .iter()
@@ -311,11 +275,12 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
         _ => {
             return Err(err(
                 "target",
-                "give exactly one of box_half_extents_m or faces".into(),
+                "give exactly one of box_half_extents_m or faces (or a URDF with a collision box)"
+                    .into(),
             ));
         }
     };
-    let target = TargetModel::new("target", t.mass_kg, inertia, geometry)
+    let target = TargetModel::new("target", mass, inertia, geometry)
         .map_err(|e| err("target", e.to_string()))?;
     let ti = &t.initial;
     let mut target_state = ChaserState::zeros(&target.body);
@@ -331,71 +296,15 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
     if !(c.friction_mu >= 0.0 && c.friction_mu.is_finite()) {
         return Err(err("contact.friction_mu", "must be >= 0".into()));
     }
-    let m_eff = effective_mass(
+    let (law, contact_note) = contact::build_law(
+        c,
         &chaser,
         &chaser_state,
         &target,
         &target_state,
         f.chaser.tip_radius_m,
-    );
-    let (law, contact_note) = match c.law {
-        LawKind::KelvinVoigt => {
-            let (damping, note) = match (c.damping_n_s_m, c.restitution) {
-                (Some(d), None) if d >= 0.0 => (d, serde_json::json!({ "damping_n_s_m": d })),
-                (None, Some(e)) if e > 0.0 && e <= 1.0 => {
-                    let d = damping_for_restitution(e, c.stiffness_n_m, m_eff);
-                    (
-                        d,
-                        serde_json::json!({ "damping_n_s_m": d, "from_restitution": e, "effective_mass_kg": m_eff,
-                        "formula": "zeta = -ln e / sqrt(pi^2 + ln^2 e), c = 2 zeta sqrt(k m*) (no-clamp formula, method.md 3.3)" }),
-                    )
-                }
-                (Some(_), Some(_)) => {
-                    return Err(err(
-                        "contact",
-                        "give damping_n_s_m or restitution, not both".into(),
-                    ));
-                }
-                (Some(_), None) => return Err(err("contact.damping_n_s_m", "must be >= 0".into())),
-                (None, Some(_)) => {
-                    return Err(err("contact.restitution", "must be in (0, 1]".into()));
-                }
-                (None, None) => {
-                    return Err(err(
-                        "contact",
-                        "kelvin_voigt needs damping_n_s_m or restitution".into(),
-                    ));
-                }
-            };
-            (
-                ContactLaw::KelvinVoigt {
-                    stiffness: c.stiffness_n_m,
-                    damping,
-                },
-                note,
-            )
-        }
-        LawKind::HuntCrossley => {
-            let damping = c.hunt_crossley_damping_s_m.unwrap_or(0.0);
-            let exponent = c.exponent.unwrap_or(1.5);
-            let exponent_ok = (exponent - 1.0).abs() < 1e-12 || (exponent - 1.5).abs() < 1e-12;
-            if !(damping >= 0.0 && exponent_ok) {
-                return Err(err(
-                    "contact",
-                    "hunt_crossley needs hunt_crossley_damping_s_m >= 0 and exponent 1 or 1.5"
-                        .into(),
-                ));
-            }
-            (
-                ContactLaw::HuntCrossley {
-                    stiffness: c.stiffness_n_m,
-                    damping,
-                    exponent,
-                },
-                serde_json::json!({ "hunt_crossley_damping_s_m": damping, "exponent": exponent }),
-            )
-        }
-    };
+        &err,
+    )?;
     let slip = c.slip_velocity_m_s.unwrap_or(1e-3);
     if !(slip.is_finite() && slip > 0.0) {
         return Err(err("contact.slip_velocity_m_s", "must be > 0".into()));
@@ -420,13 +329,19 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
     if log_every == 0 {
         return Err(err("sim.log_every", "must be >= 1".into()));
     }
-    let gains = (
-        f.controller.kp_nm_rad.unwrap_or(200.0),
-        f.controller.kd_nm_s_rad.unwrap_or(60.0),
-    );
-    if !(gains.0 >= 0.0 && gains.1 >= 0.0) {
-        return Err(err("controller", "gains must be >= 0".into()));
-    }
+    let contact_damping = match law {
+        ContactLaw::KelvinVoigt { damping, .. } => damping,
+        ContactLaw::HuntCrossley { .. } => 0.0,
+    };
+    let controller = f.controller.resolve(&controller::Context {
+        file: &file,
+        contact_stiffness: c.stiffness_n_m,
+        contact_damping,
+        target_mass: mass,
+        target_inertia_t: inertia,
+        tip_radius: f.chaser.tip_radius_m,
+        dt_control: period,
+    })?;
     let name = f.name.clone().unwrap_or_else(|| {
         path.file_stem()
             .map_or("scenario".into(), |s| s.to_string_lossy().into_owned())
@@ -453,42 +368,7 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
         duration: s.duration_s,
         control_every,
         log_every,
-        controller: f.controller.kind,
-        hold_gains: gains,
+        controller,
         contact_note,
     })
-}
-
-/// Reduced mass along the initial contact normal: target `1/m + (r×n)ᵀ I⁻¹ (r×n)` and the limp
-/// chaser tip `n · (J H⁻¹ Jᵀ n)` (from one forward-dynamics solve with a unit tip force at rest).
-fn effective_mass(
-    chaser: &detumble_core::ChaserModel,
-    cs: &ChaserState,
-    target: &TargetModel,
-    ts: &ChaserState,
-    r: f64,
-) -> f64 {
-    let mut d = ChaserData::new(chaser);
-    let mut rest = cs.clone();
-    rest.v_b_w = Vector3::zeros();
-    rest.omega_b_w = Vector3::zeros();
-    rest.qd.fill(0.0);
-    forward::evaluate(chaser, &mut d, &rest);
-    let a_t = *ts.quat_b_w.to_rotation_matrix().matrix();
-    let prox = detect(&target.geometry, &ts.r_b_w, &a_t, &d.tip_pos_w, r);
-    let n = prox.normal_w;
-    let mut loads = ChaserLoads::zeros(chaser);
-    loads.f_h_w = Vector6::new(n.x, n.y, n.z, 0.0, 0.0, 0.0);
-    let tip_inv = match forward::solve_accelerations(chaser, &mut d, &loads) {
-        Ok(()) => {
-            let acc = &d.j_tip * &d.udot;
-            Vector3::new(acc[0], acc[1], acc[2]).dot(&n)
-        }
-        Err(_) => 0.0,
-    };
-    let i_w = a_t * target.body.base.inertia * a_t.transpose();
-    let rn = (prox.point_w - ts.r_b_w).cross(&n);
-    let target_inv = 1.0 / target.body.base.mass
-        + rn.dot(&(i_w.try_inverse().unwrap_or_else(Matrix3::zeros) * rn));
-    1.0 / (tip_inv + target_inv)
 }

@@ -1,0 +1,256 @@
+//! From a commanded inertial tip acceleration to joint torques through the generalized
+//! Jacobian (method.md 4.6): `q̈_ref = J*^# (ẍ_cmd - b*)`, `τ = H* q̈_ref + c* - J*ᵀ F_h`.
+//!
+//! Owns the controller's own chaser workspace (it evaluates the *measured* state; it never
+//! reads the simulator's data) and the small fixed-size buffers of the solve. `b*` is the tip
+//! acceleration at `q̈ = 0` of the free-floating chaser under the measured tip wrench:
+//! `b* = J̇ u + J_b H_b⁻¹ (J_bᵀ F_h - c_b)`. Task rows: all six for spatial tasks, or
+//! (x, y, ω_z) for planar ones. `J*^#` is `J*_taskᵀ (J*_task J*_taskᵀ + μ² E)⁻¹`, the exact
+//! inverse for a square task with μ = 0, plus a null-space damping term when n > rows.
+//! Allocates nothing after [`Resolver::new`].
+
+use crate::algo::{forward, generalized, jacobian};
+use crate::data::ChaserData;
+use crate::model::ChaserModel;
+use crate::state::ChaserState;
+use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
+
+/// Smallest eigenvalue of a symmetric 3 x 3 matrix in closed form (the trigonometric solution
+/// of the characteristic cubic): a tenth of the cost of an iterative decomposition, which
+/// showed up in the step profile.
+pub fn min_eigenvalue_sym3(a: &Matrix3<f64>) -> f64 {
+    let p1 = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
+    let q = a.trace() / 3.0;
+    if p1 <= 1e-30 * (q * q).max(1e-300) {
+        return a[(0, 0)].min(a[(1, 1)]).min(a[(2, 2)]);
+    }
+    let p2 = (a[(0, 0)] - q).powi(2) + (a[(1, 1)] - q).powi(2) + (a[(2, 2)] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    let b = (a - Matrix3::identity() * q) / p;
+    let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
+}
+
+/// Workspace of the resolved-acceleration solve.
+#[derive(Debug, Clone)]
+pub struct Resolver {
+    /// The controller's evaluation of the measured chaser state.
+    pub data: ChaserData,
+    rows: [usize; 6],
+    m: usize,
+    /// Damped-least-squares μ² (0: exact inverse for square tasks).
+    pub mu2: f64,
+    /// Null-space joint damping, s⁻¹ (used when n > task rows).
+    pub null_damping: f64,
+    qdd: DVector<f64>,
+    qdd0: DVector<f64>,
+    /// Tip twist `[v_h; ω_h]` of the measured state, inertial.
+    pub tip_twist_w: Vector6<f64>,
+    /// `J̇ u` of the measured state.
+    pub tip_bias_w: Vector6<f64>,
+    /// Smallest singular value of the task rows of J* at the last [`Resolver::torques`].
+    pub sigma_min: f64,
+}
+
+impl Resolver {
+    /// Workspace for `model`; `planar` selects rows (x, y, ω_z).
+    pub fn new(model: &ChaserModel, planar: bool) -> Self {
+        let n = model.n();
+        let (rows, m) = if planar {
+            ([0, 1, 5, 0, 0, 0], 3)
+        } else {
+            ([0, 1, 2, 3, 4, 5], 6)
+        };
+        Self {
+            data: ChaserData::new(model),
+            rows,
+            m,
+            mu2: if m == n { 0.0 } else { 1e-6 },
+            null_damping: 5.0,
+            qdd: DVector::zeros(n),
+            qdd0: DVector::zeros(n),
+            tip_twist_w: Vector6::zeros(),
+            tip_bias_w: Vector6::zeros(),
+            sigma_min: f64::NAN,
+        }
+    }
+
+    /// Number of task rows.
+    pub fn task_rows(&self) -> usize {
+        self.m
+    }
+
+    /// Evaluates the measured state: poses, H, c, tip Jacobian, J*, H*, c*, tip twist and J̇u.
+    pub fn evaluate(&mut self, model: &ChaserModel, s: &ChaserState) {
+        let d = &mut self.data;
+        forward::evaluate(model, d, s);
+        self.tip_bias_w = jacobian::tip_bias_acceleration(model, d);
+        generalized::generalized(model, d, s);
+        let mut tw = Vector6::zeros();
+        for r in 0..6 {
+            let mut acc = 0.0;
+            for k in 0..3 {
+                acc += d.j_tip[(r, k)] * s.v_b_w[k] + d.j_tip[(r, 3 + k)] * s.omega_b_w[k];
+            }
+            for j in 0..model.n() {
+                acc += d.j_tip[(r, 6 + j)] * s.qd[j];
+            }
+            tw[r] = acc;
+        }
+        self.tip_twist_w = tw;
+    }
+
+    /// Tip point, inertial.
+    pub fn tip_pos_w(&self) -> Vector3<f64> {
+        self.data.tip_pos_w
+    }
+
+    /// Tip frame -> inertial.
+    pub fn tip_rot_w(&self) -> Matrix3<f64> {
+        self.data.tip_rot_w
+    }
+
+    /// Torques realising the inertial tip acceleration `xdd_cmd` (`[a_h; ω̇_h]`) under the
+    /// measured tip wrench `f_h_w` (`[force; moment about the tip]`). Call after
+    /// [`Resolver::evaluate`]. Returns `false` if the task Gram matrix is singular.
+    pub fn torques(
+        &mut self,
+        model: &ChaserModel,
+        s: &ChaserState,
+        xdd_cmd: &Vector6<f64>,
+        f_h_w: &Vector6<f64>,
+        tau: &mut DVector<f64>,
+    ) -> bool {
+        let n = model.n();
+        let d = &self.data;
+        // b* = J̇u + J_b H_b⁻¹ (J_bᵀ F_h - c_b).
+        let f = Vector3::new(f_h_w[0], f_h_w[1], f_h_w[2]);
+        let mom = Vector3::new(f_h_w[3], f_h_w[4], f_h_w[5]);
+        let m_b = mom + (d.tip_pos_w - d.com_w[0]).cross(&f);
+        let mut rhs = Vector6::new(f.x, f.y, f.z, m_b.x, m_b.y, m_b.z);
+        for r in 0..6 {
+            rhs[r] -= d.bias[r];
+        }
+        let xb = generalized::hb_solve(d, &rhs);
+        let jb = d.j_tip.fixed_view::<6, 6>(0, 0);
+        let b_star = self.tip_bias_w + jb * xb;
+        let e = xdd_cmd - b_star;
+        // Gram matrix of the task rows, padded to 6 x 6 with the identity.
+        let m = self.m;
+        let mut g = Matrix6::identity();
+        for a in 0..m {
+            for b in 0..m {
+                let (ra, rb) = (self.rows[a], self.rows[b]);
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc += d.j_star[(ra, k)] * d.j_star[(rb, k)];
+                }
+                g[(a, b)] = acc;
+            }
+        }
+        // σ_min² = smallest eigenvalue of the Gram matrix (3 x 3 for planar tasks).
+        let lambda_min = if m == 3 {
+            min_eigenvalue_sym3(&g.fixed_view::<3, 3>(0, 0).into_owned())
+        } else {
+            g.symmetric_eigenvalues().min()
+        };
+        self.sigma_min = lambda_min.max(0.0).sqrt();
+        for a in 0..m {
+            g[(a, a)] += self.mu2;
+        }
+        let Some(chol) = g.cholesky() else {
+            tau.fill(0.0);
+            return false;
+        };
+        let mut et = Vector6::zeros();
+        for a in 0..m {
+            et[a] = e[self.rows[a]];
+        }
+        let w = chol.solve(&et);
+        for k in 0..n {
+            let mut acc = 0.0;
+            for a in 0..m {
+                acc += d.j_star[(self.rows[a], k)] * w[a];
+            }
+            self.qdd[k] = acc;
+        }
+        if n > m {
+            // q̈ += (E - J#J) q̈₀ with q̈₀ = -k q̇: damps the self-motion only.
+            for k in 0..n {
+                self.qdd0[k] = -self.null_damping * s.qd[k];
+            }
+            let mut jq = Vector6::zeros();
+            for a in 0..m {
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc += d.j_star[(self.rows[a], k)] * self.qdd0[k];
+                }
+                jq[a] = acc;
+            }
+            let w0 = chol.solve(&jq);
+            for k in 0..n {
+                let mut acc = self.qdd0[k];
+                for a in 0..m {
+                    acc -= d.j_star[(self.rows[a], k)] * w0[a];
+                }
+                self.qdd[k] += acc;
+            }
+        }
+        // τ = H* q̈ + c* - J*ᵀ F_h.
+        for i in 0..n {
+            let mut acc = d.c_star[i];
+            for k in 0..n {
+                acc += d.h_star[(i, k)] * self.qdd[k];
+            }
+            for r in 0..6 {
+                acc -= d.j_star[(r, i)] * f_h_w[r];
+            }
+            tau[i] = acc;
+        }
+        true
+    }
+
+    /// Joint-space computed torque `τ = H* (k_p (q_0 - q) - k_d q̇) + c*` (holding the arm with
+    /// a free base). Call after [`Resolver::evaluate`].
+    pub fn hold(
+        &self,
+        s: &ChaserState,
+        q0: &DVector<f64>,
+        kp: f64,
+        kd: f64,
+        tau: &mut DVector<f64>,
+    ) {
+        let d = &self.data;
+        let n = tau.len();
+        for i in 0..n {
+            let mut acc = d.c_star[i];
+            for k in 0..n {
+                acc += d.h_star[(i, k)] * (kp * (q0[k] - s.q[k]) - kd * s.qd[k]);
+            }
+            tau[i] = acc;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_min_eigenvalue_matches_decomposition() {
+        let cases = [
+            Matrix3::new(2.0, 0.3, -0.1, 0.3, 1.0, 0.2, -0.1, 0.2, 0.5),
+            Matrix3::new(1e-6, 0.0, 0.0, 0.0, 3.0, 1.0, 0.0, 1.0, 3.0),
+            Matrix3::from_diagonal(&Vector3::new(4.0, 2.0, 3.0)),
+            Matrix3::new(0.13, 0.02, 0.05, 0.02, 0.4, -0.03, 0.05, -0.03, 0.9),
+        ];
+        for a in cases {
+            let e = a.symmetric_eigenvalues().min();
+            assert!(
+                (min_eigenvalue_sym3(&a) - e).abs() <= 1e-12 * a.norm(),
+                "{a}"
+            );
+        }
+    }
+}

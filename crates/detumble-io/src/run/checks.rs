@@ -1,0 +1,256 @@
+//! What a run measures at every step for the acceptance criteria of method.md section 7:
+//! push-only contact, contact gaps, tracking error at the contact point, spin at and after
+//! FINISHED, target rotational energy, workspace, momentum and the energy balance. The
+//! summary reports these numbers; the tests check them.
+//!
+//! Computed from the simulated state (not from the controller's own estimates), with the
+//! scenario's task frame when it has one, so every controller is measured the same way.
+
+use detumble_core::control::task::{Bodies, TaskFrame};
+use detumble_core::control::{Phase, Telemetry};
+use detumble_core::sim::{Observation, WorldState};
+use nalgebra::{Matrix3, Vector3};
+
+/// Per-step statistics of a run.
+#[derive(Debug, Clone)]
+pub struct Monitor {
+    o0: Observation,
+    /// Initial target angular velocity.
+    pub omega0: Vector3<f64>,
+    task: Option<TaskFrame>,
+    /// Largest λ.
+    pub peak: f64,
+    /// Largest λ while the controller is in DETUMBLE.
+    pub peak_detumble: f64,
+    /// Smallest λ.
+    pub min_lambda: f64,
+    /// Largest `f_t·n` (force on the target along the outward normal; must be ≤ 0).
+    pub max_pull: f64,
+    /// Steps with λ > 0 while the penetration δ ≤ 0.
+    pub force_without_contact: usize,
+    /// First λ > 0.
+    pub touchdown: Option<f64>,
+    /// First FINISHED.
+    pub finished: Option<f64>,
+    in_contact: bool,
+    /// Contact losses (λ > 0 -> λ = 0 transitions) before FINISHED.
+    pub losses: usize,
+    gap_start: Option<f64>,
+    /// Longest λ = 0 interval between touch-down and FINISHED (or the end of the run), s.
+    pub longest_gap: f64,
+    /// Largest |y| in DETUMBLE (phased controllers) or in contact (others), m.
+    pub max_y: Option<f64>,
+    /// Largest |e_o| in the same stretch, rad.
+    pub max_eo: Option<f64>,
+    /// |ω_t| at FINISHED.
+    pub spin_at_finish: Option<f64>,
+    /// Largest |ω_t| from FINISHED on.
+    pub max_spin_after_finish: Option<f64>,
+    ke_rot_prev: f64,
+    /// Largest rise of target rotational KE in one step while `ω_t·τ_u < 0`, J.
+    pub ke_rot_max_rise: f64,
+    /// Largest |p_h - p_1| up to FINISHED (from controller telemetry), m.
+    pub max_reach: Option<f64>,
+    /// Smallest σ_min(J*) up to FINISHED (telemetry).
+    pub min_sigma: Option<f64>,
+    /// Largest |P - P_0|.
+    pub dp: f64,
+    /// Largest |L - L_0|.
+    pub dl: f64,
+    /// Largest |T - T_0 - W_act - W_c|.
+    pub de: f64,
+    /// Largest |W_act|.
+    pub max_wact: f64,
+}
+
+fn bodies(s: &WorldState, o: &Observation) -> Bodies {
+    let z = Vector3::zeros();
+    Bodies {
+        p_h_w: o.tip_pos_w,
+        v_h_w: z,
+        a_h_w: o.tip_rot_w,
+        omega_h_w: z,
+        r_t_w: s.target.r_b_w,
+        v_t_w: z,
+        a_t_w: *s.target.quat_b_w.to_rotation_matrix().matrix(),
+        omega_t_w: s.target.omega_b_w,
+    }
+}
+
+fn fmax(a: Option<f64>, b: f64) -> Option<f64> {
+    Some(a.map_or(b, |a| a.max(b)))
+}
+
+impl Monitor {
+    /// Starts from the initial state and its observation; `task` is the scenario's task frame.
+    pub fn new(s: &WorldState, o: &Observation, task: Option<TaskFrame>) -> Self {
+        let task = task.map(|mut t| {
+            let b = bodies(s, o);
+            t.align(&b.a_t_w.tr_mul(&b.a_h_w));
+            t
+        });
+        Self {
+            o0: *o,
+            omega0: s.target.omega_b_w,
+            task,
+            peak: 0.0,
+            peak_detumble: 0.0,
+            min_lambda: f64::INFINITY,
+            max_pull: f64::NEG_INFINITY,
+            force_without_contact: 0,
+            touchdown: None,
+            finished: None,
+            in_contact: false,
+            losses: 0,
+            gap_start: None,
+            longest_gap: 0.0,
+            max_y: None,
+            max_eo: None,
+            spin_at_finish: None,
+            max_spin_after_finish: None,
+            ke_rot_prev: o.target_rot_energy,
+            ke_rot_max_rise: 0.0,
+            max_reach: None,
+            min_sigma: None,
+            dp: 0.0,
+            dl: 0.0,
+            de: 0.0,
+            max_wact: 0.0,
+        }
+    }
+
+    /// The initial observation.
+    pub fn initial(&self) -> &Observation {
+        &self.o0
+    }
+
+    /// Records one state after a step.
+    pub fn record(&mut self, s: &WorldState, o: &Observation, phase: Phase, tm: Option<Telemetry>) {
+        let c = &o.contact;
+        let lam = c.lambda;
+        self.peak = self.peak.max(lam);
+        self.min_lambda = self.min_lambda.min(lam);
+        self.max_pull = self.max_pull.max((-c.force_on_tip_w).dot(&c.prox.normal_w));
+        if lam > 0.0 && c.prox.depth <= 0.0 {
+            self.force_without_contact += 1;
+        }
+        if phase == Phase::Detumble {
+            self.peak_detumble = self.peak_detumble.max(lam);
+        }
+        let t = s.t;
+        if lam > 0.0 {
+            self.touchdown.get_or_insert(t);
+            self.in_contact = true;
+            if let Some(g) = self.gap_start.take() {
+                self.longest_gap = self.longest_gap.max(t - g);
+            }
+        } else {
+            if self.in_contact {
+                self.in_contact = false;
+                // Separation after FINISHED is the intended release, not a loss.
+                if self.finished.is_none() {
+                    self.losses += 1;
+                }
+            }
+            if self.touchdown.is_some() && self.finished.is_none() && self.gap_start.is_none() {
+                self.gap_start = Some(t);
+            }
+        }
+        let spin = s.target.omega_b_w.norm();
+        if matches!(phase, Phase::Finished) && self.finished.is_none() {
+            self.finished = Some(t);
+            self.spin_at_finish = Some(spin);
+            if let Some(g) = self.gap_start.take() {
+                self.longest_gap = self.longest_gap.max(t - g);
+            }
+        }
+        if self.finished.is_some() {
+            self.max_spin_after_finish = fmax(self.max_spin_after_finish, spin);
+        }
+        let phased = tm.is_some();
+        if let Some(task) = &self.task {
+            let b = bodies(s, o);
+            let rel = task.relative(&b);
+            let stretch = if phased {
+                phase == Phase::Detumble
+            } else {
+                lam > 0.0
+            };
+            if stretch {
+                self.max_y = fmax(self.max_y, rel.y.norm());
+                self.max_eo = fmax(self.max_eo, rel.e_o_t.norm());
+            }
+            let spin_dot = b
+                .a_t_w
+                .tr_mul(&b.omega_t_w)
+                .dot(&task.torque_per_newton_t());
+            if spin_dot < 0.0 {
+                let rise = o.target_rot_energy - self.ke_rot_prev;
+                self.ke_rot_max_rise = self.ke_rot_max_rise.max(rise);
+            }
+        }
+        self.ke_rot_prev = o.target_rot_energy;
+        if let Some(m) = tm {
+            if self.finished.is_none() && !matches!(phase, Phase::Abort) {
+                self.max_reach = fmax(self.max_reach, m.reach);
+                self.min_sigma = Some(self.min_sigma.map_or(m.sigma_min, |a| a.min(m.sigma_min)));
+            }
+        }
+        let o0 = &self.o0;
+        self.dp = self.dp.max((o.p_w - o0.p_w).norm());
+        self.dl = self.dl.max((o.l_w - o0.l_w).norm());
+        self.max_wact = self.max_wact.max(s.acc.w_act.abs());
+        self.de = self
+            .de
+            .max((o.kinetic_energy - o0.kinetic_energy - s.acc.w_act - s.acc.w_contact).abs());
+    }
+
+    /// Closes an open contact gap at the end of the run (time `t`).
+    pub fn finish(&mut self, t: f64) {
+        if let Some(g) = self.gap_start.take() {
+            self.longest_gap = self.longest_gap.max(t - g);
+        }
+    }
+
+    /// Torque per newton of push of the scenario's task, target frame.
+    pub fn tau_u_t(&self) -> Option<Vector3<f64>> {
+        self.task.as_ref().map(|t| t.torque_per_newton_t())
+    }
+}
+
+/// The impulse relations of method.md 7.6 at the end of a run: relative errors of the exact
+/// ones (RK4 states) and of the nominal lever-arm estimate.
+#[derive(Debug, Clone, Copy)]
+pub struct ImpulseRelations {
+    /// |∫(c - r_t) × f_t dt - ΔL_t| / |ΔL_t|.
+    pub angular_rel: f64,
+    /// |∫f_t dt - m_t Δv_t| / |m_t Δv_t|.
+    pub linear_rel: f64,
+    /// |∫λ dt - |ΔL_t|/|τ_u|| / (|ΔL_t|/|τ_u|), if the scenario has a task.
+    pub nominal_rel: Option<f64>,
+}
+
+/// Evaluates [`ImpulseRelations`] for a target of mass `m` and inertia `i_t` (target frame).
+pub fn impulse_relations(
+    s0: &WorldState,
+    s: &WorldState,
+    m: f64,
+    i_t: &Matrix3<f64>,
+    tau_u_t: Option<Vector3<f64>>,
+) -> ImpulseRelations {
+    let l_t = |st: &WorldState| {
+        let a = st.target.quat_b_w.to_rotation_matrix();
+        a.matrix() * i_t * a.matrix().transpose() * st.target.omega_b_w
+    };
+    let dl = l_t(s) - l_t(s0);
+    let dp = (s.target.v_b_w - s0.target.v_b_w) * m;
+    let rel = |a: Vector3<f64>, b: Vector3<f64>| (a - b).norm() / b.norm().max(1e-300);
+    ImpulseRelations {
+        angular_rel: rel(s.acc.ang_impulse_t_w, dl),
+        linear_rel: rel(s.acc.lin_impulse_t_w, dp),
+        nominal_rel: tau_u_t.map(|tu| {
+            let nominal = dl.norm() / tu.norm();
+            (s.acc.impulse - nominal).abs() / nominal.max(1e-300)
+        }),
+    }
+}
