@@ -9,6 +9,12 @@ Pinocchio side (pip install pin), one thread, no Python in the timed loop where 
                     call on an empty model (no joints), so only the C++ work remains.
 Detumble side: `detumble bench-dynamics` (release build), median of 7 samples.
 
+Whole scenario: `cargo bench -p detumble-io --bench world` (the planar detumbling, chaser +
+target + contact + hybrid controller, RK4 at 1 ms, best of 7, no file output) and `detumble demo`
+(the same with every output written); peer figure: MuJoCo's RK4 `mj_step` on the same chaser URDF
+alone (free base, no target, no controller, no contact), stepped in C by `mujoco.rollout`, best
+of 7 (pip install mujoco).
+
 Run: python3 scripts/bench_compare.py          (builds the release binary first)
 """
 import json
@@ -79,6 +85,37 @@ def detumble_times(path, binary):
     return json.loads(out)
 
 
+def mujoco_chaser_ns(path, nstep=12000):
+    import mujoco
+    import mujoco.rollout as rollout
+    spec = mujoco.MjSpec.from_file(str(path))
+    spec.worldbody.first_body().add_freejoint()
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    spec.option.timestep = 1e-3
+    spec.option.gravity = [0.0, 0.0, 0.0]
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    d.qpos[7:10] = np.radians([67.23, -105.70, 38.47])
+    d.qvel[:] = 0.01
+    kind = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state0 = np.zeros(mujoco.mj_stateSize(m, kind))
+    mujoco.mj_getState(m, d, state0, kind)
+    best = median(lambda: rollout.rollout(m, d, state0[None, :], nstep=nstep), reps=7)
+    return best / nstep * 1e9, mujoco.__version__
+
+
+def world_figures(binary):
+    out = subprocess.run(["cargo", "bench", "-q", "-p", "detumble-io", "--bench", "world"], cwd=ROOT,
+                         check=True, capture_output=True, text=True).stdout
+    line = next(l for l in out.splitlines() if l.startswith("planar_detumble"))
+    ns = float(line.split(" ns/step")[0].split()[-1])
+    rtfs = []
+    for _ in range(5):
+        subprocess.run([str(binary), "demo", "--quiet", "--out", "/tmp/detumble-bench-demo"], cwd=ROOT, check=True)
+        rtfs.append(json.loads(pathlib.Path("/tmp/detumble-bench-demo/summary.json").read_text())["real_time_factor"])
+    return ns, sorted(rtfs)[2]
+
+
 def main():
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "detumble-cli"], cwd=ROOT, check=True)
     binary = ROOT / "target" / "release" / "detumble"
@@ -89,6 +126,9 @@ def main():
         d = detumble_times(path, binary)
         rows.append((name, d, p))
         print(name, json.dumps(d), json.dumps(p))
+    world_ns, demo_rtf = world_figures(binary)
+    mj_ns, mj_version = mujoco_chaser_ns(ROOT / "models" / "planar_chaser.urdf")
+    print("world ns/step", world_ns, "demo rtf", demo_rtf, "mujoco chaser ns/step", mj_ns)
     cpu = "unknown"
     try:
         cpu = next(l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name"))
@@ -123,6 +163,22 @@ def main():
         "`rneaInParallel` with one thread (no Python per call); its CRBA time is a per-call Python",
         "time minus the binding overhead measured on an empty model. Timings vary by machine and load;",
         "no test asserts them.",
+        "",
+        "## Whole scenario: the planar detumbling",
+        "",
+        "`scenarios/planar_detumble.toml`: chaser + tumbling target + contact + hybrid controller,",
+        "RK4 at 1 ms, controller at 1 kHz, 12 s simulated, one core.",
+        "",
+        "| what | per step (ns) | real-time factor |",
+        "|---|---:|---:|",
+        f"| Detumble, whole world, no file output (`cargo bench -p detumble-io --bench world`) | {world_ns:.0f} | {1e6 / world_ns:.0f}x |",
+        f"| Detumble, `detumble demo` (writes timeseries.csv and task.csv every step; median of 5) | {1e6 / demo_rtf:.0f} | {demo_rtf:.0f}x |",
+        f"| MuJoCo {mj_version} RK4 `mj_step`, the chaser alone (no target, contact, controller) | {mj_ns:.0f} | {1e6 / mj_ns:.0f}x |",
+        "",
+        f"Detumble's whole world steps {mj_ns / world_ns:.1f}x faster than MuJoCo's chaser alone. The issue's goal is",
+        "300x real time and about 4x MuJoCo; see the issue note for where the time goes (per step: four",
+        "RK4 stages of both bodies with contact, plus the controller's own evaluation of the measured",
+        "state: kinematics, H, c, tip Jacobian, J*, H*, c*).",
         "",
     ]
     (ROOT / "BENCHMARKS.md").write_text("\n".join(lines))

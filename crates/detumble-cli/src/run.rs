@@ -63,6 +63,14 @@ fn run_one(
     out: &Path,
     quiet: bool,
 ) -> Result<RunResult, Failure> {
+    // A controller the scenario cannot support is bad input (exit 2), found before any output.
+    if let Err(e) = detumble_io::run::controller_for(sc, kind) {
+        return Err(Failure::Input(LoadError::Field {
+            file: sc.name.clone(),
+            field: "controller".into(),
+            reason: e.to_string(),
+        }));
+    }
     let pb = bar(quiet, kind.name());
     let r = detumble_io::run::run(sc, kind, out, |f| pb.set_position((f * 1000.0) as u64))
         .map_err(other)?;

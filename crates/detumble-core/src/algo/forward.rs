@@ -105,6 +105,8 @@ pub fn forward_dynamics(
 
 /// Forward dynamics when `data` already holds the poses and velocities of `state` (callers that
 /// needed the kinematics first, like the world's contact pass, do not compute them twice).
+/// Leaves in `data.h` only what the solve reads (H_bm and the upper triangle of H_m); call
+/// [`crba::crba`] or [`evaluate`] for the whole matrix.
 pub fn forward_dynamics_from_kinematics(
     model: &ChaserModel,
     data: &mut ChaserData,
@@ -114,7 +116,7 @@ pub fn forward_dynamics_from_kinematics(
     if model.n() == 0 {
         return free_body(model, data, state, loads);
     }
-    crba::crba(model, data);
+    crba::crba_for_solve(model, data);
     rnea::bias(model, data, state);
     solve_accelerations(model, data, loads)
 }

@@ -9,7 +9,7 @@
 //! inverse for a square task with μ = 0, plus a null-space damping term when n > rows.
 //! Allocates nothing after [`Resolver::new`].
 
-use crate::algo::{forward, generalized, jacobian};
+use crate::algo::{crba, generalized, jacobian, kinematics, rnea};
 use crate::data::ChaserData;
 use crate::model::ChaserModel;
 use crate::state::ChaserState;
@@ -84,7 +84,12 @@ impl Resolver {
     /// Evaluates the measured state: poses, H, c, tip Jacobian, J*, H*, c*, tip twist and J̇u.
     pub fn evaluate(&mut self, model: &ChaserModel, s: &ChaserState) {
         let d = &mut self.data;
-        forward::evaluate(model, d, s);
+        // H_b itself is never read (its inverse is closed-form), so the lean CRBA suffices.
+        kinematics::forward_kinematics(model, d, s);
+        kinematics::velocities(model, d, s);
+        crba::crba_for_solve(model, d);
+        rnea::bias(model, d, s);
+        jacobian::tip_jacobian(model, d);
         self.tip_bias_w = jacobian::tip_bias_acceleration(model, d);
         generalized::generalized(model, d, s);
         let mut tw = Vector6::zeros();
