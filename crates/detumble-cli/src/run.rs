@@ -35,9 +35,11 @@ fn bar(quiet: bool, label: &str) -> ProgressBar {
     // Draws to stderr, and only when it is a terminal.
     let pb = ProgressBar::new(1000);
     pb.set_style(
-        ProgressStyle::with_template("{prefix:>10} [{bar:40}] {percent:>3}% {elapsed_precise}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+        ProgressStyle::with_template(
+            "{prefix:>10} [{bar:40}] {percent:>3}% {elapsed_precise} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
     );
     pb.set_prefix(label.to_string());
     pb
@@ -72,9 +74,13 @@ fn run_one(
         }));
     }
     let pb = bar(quiet, kind.name());
-    let r = detumble_io::run::run(sc, kind, out, |f| pb.set_position((f * 1000.0) as u64))
+    let r = detumble_io::run::run(sc, kind, out, |f| pb.set_position((f * 900.0) as u64))
         .map_err(other)?;
+    // Pictures: plots, animation, replay (from the files just written).
+    pb.set_message("pictures");
+    let pictures = detumble_viz::render_run(out, sc);
     pb.finish_and_clear();
+    pictures.map_err(|e| other(anyhow::anyhow!("{}: pictures: {e}", out.display())))?;
     Ok(r)
 }
 
@@ -250,6 +256,14 @@ pub(crate) fn compare(scenario: &Path, out: &Path, quiet: bool) -> Result<(), Fa
         pb.set_position(((i as f64 + f) / n * 1000.0) as u64)
     })
     .map_err(other)?;
+    pb.set_message("pictures");
+    let mut traces = Vec::new();
+    for r in &runs {
+        detumble_viz::render_run(&r.out_dir, &sc)
+            .map_err(|e| other(anyhow::anyhow!("{}: pictures: {e}", r.out_dir.display())))?;
+        traces.push(detumble_viz::Trace::read(&r.out_dir).map_err(other)?);
+    }
+    detumble_viz::plots::compare_spin(&traces, &out.join("plots")).map_err(other)?;
     pb.finish_and_clear();
     if !quiet {
         print!("{}", table(&rows));

@@ -22,7 +22,7 @@ fn demo_from_an_empty_directory_finishes_and_writes_outputs() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["outcome"], "finished");
     assert!(s["spin_ratio"].as_f64().unwrap() <= 0.01);
-    assert!(out.join("timeseries.csv").is_file() && out.join("task.csv").is_file());
+    assert!(out.join("timeseries.csv").is_file() && out.join("diagnostics.csv").is_file());
     assert!(out.join("inputs/scenarios/planar_detumble.toml").is_file());
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("outcome  finished"), "{stdout}");

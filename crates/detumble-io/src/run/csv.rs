@@ -1,5 +1,5 @@
-//! The CSV files of a run: `timeseries.csv` (the documented column contract) and `task.csv`
-//! (the target-frame controllers' telemetry). Rows are formatted with `ryu` into a reused
+//! The CSV files of a run: `timeseries.csv` (the documented column contract) and
+//! `diagnostics.csv` (work and impulse integrals, target-frame controllers' telemetry). Rows are formatted with `ryu` into a reused
 //! buffer: `write!` per value was half the run time.
 
 use detumble_core::control::{Phase, Telemetry};
@@ -33,8 +33,9 @@ pub fn csv_header(n: usize) -> Vec<String> {
     h
 }
 
-/// Header of `task.csv`.
-pub const TASK_HEADER: &str = "t_s,phase,gap_m,z_cmd_m,tangential_error_m,orientation_error_rad,f_ref_n,lambda_n,spin_dot_rad_m_s,sigma_min,reach_m";
+/// Header of `diagnostics.csv`: the work and impulse integrals (RK4 states) and, for
+/// target-frame controllers, their telemetry at the sample (empty otherwise).
+pub const DIAG_HEADER: &str = "t_s,phase,w_act_j,w_contact_j,impulse_n_s,gap_m,z_cmd_m,tangential_error_m,orientation_error_rad,f_ref_n,lambda_n,spin_dot_rad_m_s,sigma_min,reach_m";
 
 /// A reused row formatter.
 #[derive(Debug, Default)]
@@ -56,8 +57,10 @@ impl RowWriter {
             let x = *x + 0.0;
             if x.is_finite() {
                 self.line.push_str(fmt.format_finite(x))
+            } else if x.is_nan() {
+                // Not applicable: an empty field.
             } else {
-                self.line.push_str("NaN")
+                self.line.push_str(if x > 0.0 { "inf" } else { "-inf" })
             }
         }
         self.line.push('\n');
@@ -105,26 +108,31 @@ impl RowWriter {
         self.emit(out, s.t, phase)
     }
 
-    /// One `task.csv` row.
-    pub fn task_row(
+    /// One `diagnostics.csv` row.
+    pub fn diag_row(
         &mut self,
         out: &mut impl Write,
-        t: f64,
+        s: &WorldState,
         phase: Phase,
-        m: &Telemetry,
+        m: Option<&Telemetry>,
     ) -> std::io::Result<()> {
         self.vals.clear();
-        self.vals.extend([
-            m.gap,
-            m.z_cmd,
-            m.tangential_error,
-            m.orientation_error,
-            m.f_ref,
-            m.lambda,
-            m.spin_dot,
-            m.sigma_min,
-            m.reach,
-        ]);
-        self.emit(out, t, phase)
+        self.vals
+            .extend([s.acc.w_act, s.acc.w_contact, s.acc.impulse]);
+        match m {
+            Some(m) => self.vals.extend([
+                m.gap,
+                m.z_cmd,
+                m.tangential_error,
+                m.orientation_error,
+                m.f_ref,
+                m.lambda,
+                m.spin_dot,
+                m.sigma_min,
+                m.reach,
+            ]),
+            None => self.vals.extend([f64::NAN; 9]),
+        }
+        self.emit(out, s.t, phase)
     }
 }

@@ -1,5 +1,5 @@
 //! `detumble run`: steps a [`Scenario`] with its controller sampled once per control period
-//! (zero-order hold), logs `timeseries.csv` (and `task.csv` for target-frame controllers) and
+//! (zero-order hold), logs `timeseries.csv` and `diagnostics.csv` and
 //! writes `summary.json` (the output contract shared by every run). Files are written under
 //! temporary names and renamed when complete; a diverging run stops with a diagnostic and
 //! keeps what it logged.
@@ -11,7 +11,7 @@ mod summary;
 
 pub use checks::{ImpulseRelations, Monitor, impulse_relations};
 pub use compare::{CompareRow, compare, comparison_csv};
-pub use csv::{RowWriter, TASK_HEADER, csv_header};
+pub use csv::{DIAG_HEADER, RowWriter, csv_header};
 
 use crate::scenario::{ControllerKind, Scenario};
 use detumble_core::control::task::TaskFrame;
@@ -159,13 +159,8 @@ pub fn run(
     std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
     let mut csv = Staged::create(out_dir, "timeseries.csv")?;
     writeln!(csv.w, "{}", csv_header(sc.model.chaser.n()).join(",")).map_err(io_err(&csv.tmp))?;
-    let mut task_csv = if ctrl.impedance().is_some() {
-        let mut f = Staged::create(out_dir, "task.csv")?;
-        writeln!(f.w, "{TASK_HEADER}").map_err(io_err(&f.tmp))?;
-        Some(f)
-    } else {
-        None
-    };
+    let mut diag = Staged::create(out_dir, "diagnostics.csv")?;
+    writeln!(diag.w, "{DIAG_HEADER}").map_err(io_err(&diag.tmp))?;
 
     let model = &sc.model;
     let mut s = sc.initial.clone();
@@ -177,7 +172,7 @@ pub fn run(
     let mut sim_error: Option<String> = None;
     let started = Instant::now();
     let mut rows = RowWriter::default();
-    let mut task_rows = RowWriter::default();
+    let mut diag_rows = RowWriter::default();
     for k in 0..steps {
         if k % sc.control_every == 0 {
             ctrl.update(
@@ -192,11 +187,9 @@ pub fn run(
         if k % sc.log_every == 0 {
             rows.state_row(&mut csv.w, phase, &s, &tau, &o)
                 .map_err(io_err(&csv.tmp))?;
-            if let (Some(f), Some(tm)) = (task_csv.as_mut(), ctrl.telemetry()) {
-                task_rows
-                    .task_row(&mut f.w, s.t, phase, &tm)
-                    .map_err(io_err(&f.tmp))?;
-            }
+            diag_rows
+                .diag_row(&mut diag.w, &s, phase, ctrl.telemetry().as_ref())
+                .map_err(io_err(&diag.tmp))?;
         }
         if let Err(e) = sim::step_observed(model, &mut d, &mut s, &tau, sc.dt) {
             sim_error = Some(e.to_string());
@@ -211,14 +204,15 @@ pub fn run(
     if sim_error.is_none() {
         rows.state_row(&mut csv.w, ctrl.phase(), &s, &tau, &o)
             .map_err(io_err(&csv.tmp))?;
+        diag_rows
+            .diag_row(&mut diag.w, &s, ctrl.phase(), ctrl.telemetry().as_ref())
+            .map_err(io_err(&diag.tmp))?;
     }
     let wall = started.elapsed().as_secs_f64();
     mon.finish(s.t);
     progress(1.0);
     csv.commit()?;
-    if let Some(f) = task_csv {
-        f.commit()?;
-    }
+    diag.commit()?;
     let summary = summary::build(sc, ctrl.as_ref(), &mon, &s, wall, sim_error);
     write_atomic(
         &out_dir.join("summary.json"),

@@ -1,0 +1,279 @@
+//! `animation.gif`: the run's scene (see [`crate::scene`]) rasterised with tiny-skia, with the
+//! time, phase, push and spin as text, encoded with the gif crate. At most [`MAX_FRAMES`]
+//! frames, played at real time (or faster, so that a GIF lasts at most ~20 s).
+
+use crate::scene::{P2, Scene};
+use crate::text::Painter;
+use crate::trace::Trace;
+use crate::{VizError, write_bytes};
+use std::path::Path;
+use tiny_skia::{
+    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform,
+};
+
+/// Frame budget of the GIF.
+pub const MAX_FRAMES: usize = 300;
+/// Width of the GIF, px.
+pub const WIDTH: u32 = 720;
+
+fn paint(rgb: [u8; 3], alpha: u8) -> Paint<'static> {
+    let mut p = Paint::default();
+    p.set_color(Color::from_rgba8(rgb[0], rgb[1], rgb[2], alpha));
+    p.anti_alias = true;
+    p
+}
+
+/// World (m) -> pixel transform of a scene for a canvas of `w` x `h`.
+#[derive(Debug, Clone, Copy)]
+pub struct View {
+    scale: f64,
+    x0: f64,
+    y0: f64,
+    h: f64,
+}
+
+impl View {
+    /// Fits the scene's bounds into the canvas (y up).
+    pub fn fit(bounds: &[f64; 4], w: u32, h: u32) -> Self {
+        let sx = w as f64 / (bounds[1] - bounds[0]);
+        let sy = (h as f64 - 60.0) / (bounds[3] - bounds[2]);
+        let scale = sx.min(sy);
+        let cx = 0.5 * (bounds[0] + bounds[1]);
+        let cy = 0.5 * (bounds[2] + bounds[3]);
+        Self {
+            scale,
+            x0: cx - 0.5 * w as f64 / scale,
+            y0: cy - 0.5 * (h as f64 - 60.0) / scale,
+            h: h as f64 - 60.0,
+        }
+    }
+    /// Pixel of a world point.
+    pub fn px(&self, p: &P2) -> (f32, f32) {
+        (
+            ((p[0] - self.x0) * self.scale) as f32,
+            (self.h - (p[1] - self.y0) * self.scale + 30.0) as f32,
+        )
+    }
+}
+
+fn poly(
+    pix: &mut Pixmap,
+    v: &View,
+    pts: &[P2],
+    fill: [u8; 3],
+    stroke: [u8; 3],
+    close: bool,
+    width: f32,
+) {
+    if pts.len() < 2 {
+        return;
+    }
+    let mut pb = PathBuilder::new();
+    let (x, y) = v.px(&pts[0]);
+    pb.move_to(x, y);
+    for p in &pts[1..] {
+        let (x, y) = v.px(p);
+        pb.line_to(x, y);
+    }
+    if close {
+        pb.close();
+    }
+    let Some(path) = pb.finish() else { return };
+    if close {
+        pix.fill_path(
+            &path,
+            &paint(fill, 255),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
+    }
+    let st = Stroke {
+        width,
+        line_cap: LineCap::Round,
+        line_join: LineJoin::Round,
+        ..Stroke::default()
+    };
+    pix.stroke_path(&path, &paint(stroke, 255), &st, Transform::identity(), None);
+}
+
+fn dot(pix: &mut Pixmap, v: &View, p: &P2, r: f32, rgb: [u8; 3]) {
+    let (x, y) = v.px(p);
+    if let Some(c) = PathBuilder::from_circle(x, y, r) {
+        pix.fill_path(
+            &c,
+            &paint(rgb, 255),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
+    }
+}
+
+fn arrow(pix: &mut Pixmap, v: &View, a: &P2, b: &P2, rgb: [u8; 3], width: f32) {
+    let (x0, y0) = v.px(a);
+    let (x1, y1) = v.px(b);
+    let (dx, dy) = (x1 - x0, y1 - y0);
+    let len = (dx * dx + dy * dy).sqrt();
+    if len < 1.0 {
+        return;
+    }
+    let (ux, uy) = (dx / len, dy / len);
+    let head = (8.0 + 2.0 * width).min(len * 0.6);
+    let mut pb = PathBuilder::new();
+    pb.move_to(x0, y0);
+    pb.line_to(x1 - ux * head * 0.8, y1 - uy * head * 0.8);
+    if let Some(path) = pb.finish() {
+        let st = Stroke {
+            width,
+            line_cap: LineCap::Round,
+            ..Stroke::default()
+        };
+        pix.stroke_path(&path, &paint(rgb, 255), &st, Transform::identity(), None);
+    }
+    let mut hb = PathBuilder::new();
+    hb.move_to(x1, y1);
+    hb.line_to(
+        x1 - ux * head - uy * head * 0.5,
+        y1 - uy * head + ux * head * 0.5,
+    );
+    hb.line_to(
+        x1 - ux * head + uy * head * 0.5,
+        y1 - uy * head - ux * head * 0.5,
+    );
+    hb.close();
+    if let Some(path) = hb.finish() {
+        pix.fill_path(
+            &path,
+            &paint(rgb, 255),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
+    }
+}
+
+/// Colours shared with the HTML replay.
+pub mod colours {
+    /// Target fill / outline.
+    pub const TARGET: ([u8; 3], [u8; 3]) = ([253, 224, 190], [200, 110, 30]);
+    /// Base fill / outline.
+    pub const BASE: ([u8; 3], [u8; 3]) = ([200, 220, 245], [40, 90, 160]);
+    /// Arm.
+    pub const ARM: [u8; 3] = [60, 60, 70];
+    /// Tip trail.
+    pub const TRAIL: [u8; 3] = [170, 120, 220];
+    /// Contact force.
+    pub const FORCE: [u8; 3] = [190, 0, 140];
+    /// Target body axes x, y, z.
+    pub const AXES: [[u8; 3]; 3] = [[220, 50, 50], [40, 160, 60], [50, 90, 220]];
+}
+
+/// Draws frame `i` of `scene`.
+pub fn draw_frame(
+    scene: &Scene,
+    i: usize,
+    title: &str,
+    painter: &Painter,
+    w: u32,
+    h: u32,
+) -> Result<Pixmap, VizError> {
+    use colours::*;
+    let mut pix = Pixmap::new(w, h).ok_or_else(|| VizError::Draw("canvas size".into()))?;
+    pix.fill(Color::WHITE);
+    let v = View::fit(&scene.bounds, w, h);
+    let f = &scene.frames[i];
+    poly(&mut pix, &v, &f.target, TARGET.0, TARGET.1, true, 2.0);
+    for (k, end) in f.target_axes[1..].iter().enumerate() {
+        if scene.planar && k == 2 {
+            continue;
+        }
+        arrow(&mut pix, &v, &f.target_axes[0], end, AXES[k], 2.0);
+    }
+    poly(&mut pix, &v, &f.base, BASE.0, BASE.1, true, 2.0);
+    let trail: Vec<P2> = scene.frames[i.saturating_sub(75)..=i]
+        .iter()
+        .map(|g| g.tip)
+        .collect();
+    poly(&mut pix, &v, &trail, TRAIL, TRAIL, false, 2.0);
+    poly(&mut pix, &v, &f.arm, ARM, ARM, false, 7.0);
+    for p in &f.arm[1..f.arm.len() - 1] {
+        dot(&mut pix, &v, p, 6.0, [250, 250, 250]);
+        dot(&mut pix, &v, p, 3.5, ARM);
+    }
+    dot(&mut pix, &v, &f.tip, 4.5, [0, 0, 0]);
+    if let Some((c, e)) = &f.contact {
+        arrow(&mut pix, &v, c, e, FORCE, 3.5);
+    }
+    let line = format!(
+        "t = {:6.2} s   {:<9}  push λ = {:5.2} N   target spin = {:5.2} deg/s",
+        f.t,
+        f.phase,
+        f.lambda,
+        f.spin.to_degrees()
+    );
+    painter.draw(&mut pix, 12.0, 22.0, 17.0, &line, [20, 20, 20]);
+    painter.draw(&mut pix, 12.0, h as f32 - 12.0, 15.0, title, [90, 90, 90]);
+    // Scale bar: 0.5 m.
+    let (x0, y0) = (
+        w as f32 - 20.0 - (0.5 * v_scale(&v)) as f32,
+        h as f32 - 18.0,
+    );
+    let mut pb = PathBuilder::new();
+    pb.move_to(x0, y0);
+    pb.line_to(w as f32 - 20.0, y0);
+    if let Some(path) = pb.finish() {
+        pix.stroke_path(
+            &path,
+            &paint([40, 40, 40], 255),
+            &Stroke {
+                width: 3.0,
+                ..Stroke::default()
+            },
+            Transform::identity(),
+            None,
+        );
+    }
+    painter.draw(&mut pix, x0, y0 - 7.0, 14.0, "0.5 m", [40, 40, 40]);
+    Ok(pix)
+}
+
+fn v_scale(v: &View) -> f64 {
+    v.scale
+}
+
+/// Canvas height for a scene of this aspect at [`WIDTH`].
+pub fn height_for(scene: &Scene) -> u32 {
+    let b = &scene.bounds;
+    let aspect = (b[3] - b[2]) / (b[1] - b[0]);
+    ((WIDTH as f64 * aspect) as u32 + 60).clamp(360, 600) & !1
+}
+
+/// Encodes the scene as a looping GIF at `path`.
+pub fn write_gif(scene: &Scene, tr: &Trace, path: &Path) -> Result<(), VizError> {
+    let painter = Painter::new()?;
+    let (w, h) = (WIDTH, height_for(scene));
+    let title = format!("{}   (detumble)", tr.label());
+    let n = scene.frames.len();
+    let span = scene.frames.last().map_or(0.0, |f| f.t) - scene.frames.first().map_or(0.0, |f| f.t);
+    // Real time unless that would last over 20 s.
+    let per_frame_s = if n > 1 { span / (n - 1) as f64 } else { 0.1 };
+    let speed = (span / 20.0).max(1.0);
+    let delay = ((per_frame_s / speed) * 100.0).round().clamp(2.0, 100.0) as u16;
+    let mut bytes = Vec::new();
+    {
+        let mut enc = gif::Encoder::new(&mut bytes, w as u16, h as u16, &[])
+            .map_err(|e| VizError::Draw(format!("gif: {e}")))?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| VizError::Draw(format!("gif: {e}")))?;
+        for i in 0..n {
+            let pix = draw_frame(scene, i, &title, &painter, w, h)?;
+            let mut rgba = pix.take();
+            let mut frame = gif::Frame::from_rgba_speed(w as u16, h as u16, &mut rgba, 30);
+            frame.delay = if i + 1 == n { 300 } else { delay };
+            enc.write_frame(&frame)
+                .map_err(|e| VizError::Draw(format!("gif: {e}")))?;
+        }
+    }
+    write_bytes(path, &bytes)
+}

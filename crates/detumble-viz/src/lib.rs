@@ -1,0 +1,80 @@
+//! # detumble-viz
+//!
+//! What users look at: the plots ([`plots`]), the GIF animation ([`anim`]) and the standalone
+//! HTML replay ([`replay`]) of a run, all made from the run's own files (`timeseries.csv`,
+//! `diagnostics.csv`, `summary.json`) plus the scenario's models for drawing the bodies
+//! ([`scene`]). Pure Rust: plotters (bitmap + SVG backends, `ab_glyph` with an embedded DejaVu
+//! Sans), tiny-skia and gif; no fontconfig, freetype or other system library.
+//!
+//! Owns no physics beyond forward kinematics for drawing, and never changes a run's data files.
+//! Every file is written under a temporary name and renamed when complete.
+#![forbid(unsafe_code)]
+
+pub mod anim;
+pub mod plots;
+pub mod replay;
+pub mod scene;
+pub mod text;
+pub mod trace;
+
+pub use trace::Trace;
+
+use detumble_io::scenario::Scenario;
+use std::path::{Path, PathBuf};
+
+/// DejaVu Sans (Bitstream Vera / DejaVu license, `assets/fonts/DejaVu-LICENSE.txt`).
+pub const DEJAVU_SANS: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+
+/// Why a picture could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum VizError {
+    /// A run file is missing or malformed.
+    #[error("{0}")]
+    Input(String),
+    /// A file could not be written.
+    #[error("{0}")]
+    Io(String),
+    /// The drawing library failed.
+    #[error("drawing failed: {0}")]
+    Draw(String),
+}
+
+/// Writes `dst` through `write(tmp)` (a temporary path with the same extension), then renames.
+pub(crate) fn staged(
+    dst: &Path,
+    write: impl FnOnce(&Path) -> Result<(), VizError>,
+) -> Result<(), VizError> {
+    let name = dst.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp = dst.with_file_name(format!(".partial-{name}"));
+    write(&tmp)?;
+    std::fs::rename(&tmp, dst).map_err(|e| VizError::Io(format!("{}: {e}", dst.display())))
+}
+
+/// Writes bytes atomically.
+pub(crate) fn write_bytes(dst: &Path, bytes: &[u8]) -> Result<(), VizError> {
+    staged(dst, |tmp| {
+        std::fs::write(tmp, bytes).map_err(|e| VizError::Io(format!("{}: {e}", tmp.display())))
+    })
+}
+
+/// What [`render_run`] wrote.
+#[derive(Debug, Clone, Default)]
+pub struct Rendered {
+    /// Every file, in order.
+    pub files: Vec<PathBuf>,
+}
+
+/// Plots (`dir/plots/*.png|svg`), `dir/animation.gif` and `dir/replay.html` of the run in `dir`.
+pub fn render_run(dir: &Path, scenario: &Scenario) -> Result<Rendered, VizError> {
+    let tr = Trace::read(dir)?;
+    let mut files = plots::run_plots(&tr, &dir.join("plots"))?;
+    let frames = scene::frames(&tr, scenario, anim::MAX_FRAMES)?;
+    let gif = dir.join("animation.gif");
+    anim::write_gif(&frames, &tr, &gif)?;
+    files.push(gif);
+    let html = dir.join("replay.html");
+    replay::write_html(&tr, scenario, &html)?;
+    files.push(html);
+    Ok(Rendered { files })
+}

@@ -1,0 +1,131 @@
+//! `replay.html`: one self-contained file (no network, no server) that replays a run: the scene
+//! of the GIF on a canvas, play/pause, a time scrubber, a speed control, and the key time series
+//! underneath with a cursor that follows the scrubber. Data are embedded as JSON, decimated
+//! (at most [`MAX_FRAMES`] scene frames, [`MAX_POINTS`] series points).
+//!
+//! The page records script errors in `window.__errors` and sets `window.__replayReady` when
+//! drawn, for the headless-browser test.
+
+use crate::anim::colours;
+use crate::scene::{Scene, frames};
+use crate::trace::Trace;
+use crate::{VizError, write_bytes};
+use detumble_io::scenario::Scenario;
+use serde_json::{Value, json};
+use std::path::Path;
+
+/// Scene frames in the replay.
+pub const MAX_FRAMES: usize = 600;
+/// Points per time series in the replay.
+pub const MAX_POINTS: usize = 1500;
+
+fn r4(x: f64) -> Value {
+    if x.is_finite() {
+        json!((x * 1e4).round() / 1e4)
+    } else {
+        Value::Null
+    }
+}
+
+fn pts(v: &[[f64; 2]]) -> Value {
+    Value::Array(v.iter().map(|p| json!([r4(p[0]), r4(p[1])])).collect())
+}
+
+fn scene_json(s: &Scene) -> Value {
+    let frames: Vec<Value> = s
+        .frames
+        .iter()
+        .map(|f| {
+            json!({
+                "t": r4(f.t), "phase": f.phase, "base": pts(&f.base), "arm": pts(&f.arm),
+                "target": pts(&f.target), "axes": pts(&f.target_axes), "tip": pts(&[f.tip]),
+                "contact": f.contact.map(|(a, b)| pts(&[a, b])),
+                "lambda": r4(f.lambda), "spin": r4(f.spin.to_degrees()),
+            })
+        })
+        .collect();
+    json!({ "bounds": s.bounds.iter().map(|x| r4(*x)).collect::<Vec<_>>(), "planar": s.planar, "frames": frames })
+}
+
+fn series(tr: &Trace) -> Value {
+    let t = tr.t();
+    let n = t.len();
+    let step = n.div_ceil(MAX_POINTS).max(1);
+    let pick = |v: &[f64], scale: f64| -> Value {
+        Value::Array(
+            (0..n)
+                .step_by(step)
+                .map(|i| r4(v.get(i).copied().unwrap_or(f64::NAN) * scale))
+                .collect(),
+        )
+    };
+    let c = |name: &str| tr.series.col(name).map(<[f64]>::to_vec).unwrap_or_default();
+    let d = |name: &str| tr.diag.col(name).map(<[f64]>::to_vec).unwrap_or_default();
+    let (wx, wy, wz) = (
+        c("omega_t_w_x_rad_s"),
+        c("omega_t_w_y_rad_s"),
+        c("omega_t_w_z_rad_s"),
+    );
+    let spin: Vec<f64> = (0..n)
+        .map(|i| (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]).sqrt())
+        .collect();
+    let lam: Vec<f64> = (0..n)
+        .map(|i| {
+            -["x", "y", "z"]
+                .iter()
+                .map(|a| c(&format!("f_c_w_{a}_n"))[i] * c(&format!("n_c_w_{a}"))[i])
+                .sum::<f64>()
+        })
+        .collect();
+    json!({
+        "t": pick(t, 1.0),
+        "spin_deg_s": pick(&spin, 180.0 / std::f64::consts::PI),
+        "lambda_n": pick(&lam, 1.0),
+        "f_ref_n": pick(&d("f_ref_n"), 1.0),
+        "tangential_mm": pick(&d("tangential_error_m"), 1e3),
+    })
+}
+
+/// Builds the page text.
+pub fn html(tr: &Trace, sc: &Scenario) -> Result<String, VizError> {
+    let scene = frames(tr, sc, MAX_FRAMES)?;
+    let rgb = |c: [u8; 3]| format!("rgb({},{},{})", c[0], c[1], c[2]);
+    let data = json!({
+        "label": tr.label(),
+        "scene": scene_json(&scene),
+        "series": series(tr),
+        "events": { "touchdown": tr.event("t_touchdown_s"), "finished": tr.event("t_finished_s") },
+        "summary": {
+            "outcome": tr.summary["outcome"], "spin_ratio": tr.summary["spin_ratio"],
+            "peak_contact_force_n": tr.summary["peak_contact_force_n"],
+            "contact_impulse_n_s": tr.summary["contact_impulse_n_s"],
+        },
+        "colours": {
+            "target": [rgb(colours::TARGET.0), rgb(colours::TARGET.1)],
+            "base": [rgb(colours::BASE.0), rgb(colours::BASE.1)],
+            "arm": rgb(colours::ARM), "trail": rgb(colours::TRAIL), "force": rgb(colours::FORCE),
+            "axes": colours::AXES.iter().map(|c| rgb(*c)).collect::<Vec<_>>(),
+        },
+    });
+    // `</` inside a script element would end it; JSON never needs a raw one.
+    let json = serde_json::to_string(&data)
+        .map_err(|e| VizError::Draw(e.to_string()))?
+        .replace("</", "<\\/");
+    let title = html_escape(&tr.label());
+    Ok(TEMPLATE
+        .replace("{{TITLE}}", &title)
+        .replace("{{DATA}}", &json))
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Writes `replay.html` atomically.
+pub fn write_html(tr: &Trace, sc: &Scenario, path: &Path) -> Result<(), VizError> {
+    write_bytes(path, html(tr, sc)?.as_bytes())
+}
+
+const TEMPLATE: &str = include_str!("replay.html");
