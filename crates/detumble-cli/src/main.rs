@@ -73,6 +73,19 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Remake the pictures (plots, animation.gif, replay.html) of an existing run directory.
+    Render {
+        /// The scenario the run was made from (for the bodies' shapes).
+        scenario: PathBuf,
+        /// The run directory (holds timeseries.csv, diagnostics.csv, summary.json).
+        run_dir: PathBuf,
+        /// Animation width, px.
+        #[arg(long, default_value_t = detumble_viz::anim::WIDTH)]
+        gif_width: u32,
+        /// Animation frame budget.
+        #[arg(long, default_value_t = detumble_viz::anim::MAX_FRAMES)]
+        gif_frames: usize,
+    },
     /// Time the dynamics of a model in-process on random states; prints JSON of median ns/call.
     BenchDynamics {
         /// Chaser URDF.
@@ -143,6 +156,19 @@ fn main() -> ExitCode {
             out,
             quiet,
         } => run::compare(&scenario, &out, quiet),
+        Command::Render {
+            scenario,
+            run_dir,
+            gif_width,
+            gif_frames,
+        } => run::render(
+            &scenario,
+            &run_dir,
+            detumble_viz::RenderOptions {
+                gif_width,
+                gif_frames,
+            },
+        ),
         Command::BenchDynamics { model, tip, iters } => {
             detumble_io::urdf::load_chaser(&model, tip.as_deref())
                 .map_err(Failure::from)

@@ -277,3 +277,34 @@ pub(crate) fn compare(scenario: &Path, out: &Path, quiet: bool) -> Result<(), Fa
     }
     Ok(())
 }
+
+/// `detumble render SCENARIO RUN_DIR`: the pictures of a run again, at a chosen GIF size.
+pub fn render(
+    scenario: &Path,
+    run_dir: &Path,
+    opts: detumble_viz::RenderOptions,
+) -> Result<(), Failure> {
+    let sc = load_scenario(scenario)?;
+    let input = |reason: String| {
+        Failure::Input(LoadError::Field {
+            file: "command line".into(),
+            field: "--gif-width/--gif-frames".into(),
+            reason,
+        })
+    };
+    opts.validate().map_err(|e| input(e.to_string()))?;
+    match detumble_viz::render_run_with(run_dir, &sc, &opts) {
+        Ok(r) => {
+            for f in &r.files {
+                crate::print_out(&f.display().to_string());
+            }
+            Ok(())
+        }
+        Err(e @ detumble_viz::VizError::Input(_)) => Err(Failure::Input(LoadError::Structure {
+            file: run_dir.display().to_string(),
+            element: "run directory".into(),
+            reason: e.to_string(),
+        })),
+        Err(e) => Err(other(anyhow::anyhow!("{}: {e}", run_dir.display()))),
+    }
+}

@@ -24,6 +24,20 @@ fn demo_from_an_empty_directory_finishes_and_writes_outputs() {
     assert!(s["spin_ratio"].as_f64().unwrap() <= 0.01);
     assert!(out.join("timeseries.csv").is_file() && out.join("diagnostics.csv").is_file());
     assert!(out.join("inputs/scenarios/planar_detumble.toml").is_file());
+    // The pictures beside the CSV: every plot as PNG and SVG, the GIF and the replay.
+    for p in [
+        "spin",
+        "contact_force",
+        "tip_error",
+        "joint_torques",
+        "base_drift",
+        "conservation",
+    ] {
+        for ext in ["png", "svg"] {
+            assert!(out.join(format!("plots/{p}.{ext}")).is_file(), "{p}.{ext}");
+        }
+    }
+    assert!(out.join("animation.gif").is_file() && out.join("replay.html").is_file());
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("outcome  finished"), "{stdout}");
 }
@@ -49,7 +63,10 @@ fn compare_prints_the_four_controller_table() {
     assert_eq!(csv.lines().count(), 5);
     for c in ["hybrid", "pid", "impedance", "none"] {
         assert!(dir.path().join(c).join("summary.json").is_file(), "{c}");
+        assert!(dir.path().join(c).join("plots/spin.png").is_file(), "{c}");
     }
+    assert!(dir.path().join("plots/compare_spin.png").is_file());
+    assert!(dir.path().join("plots/compare_spin.svg").is_file());
 }
 
 #[test]
@@ -83,4 +100,49 @@ fn hybrid_on_a_scenario_without_task_is_an_input_error() {
     ]);
     assert_input_error(&o, "passive_impact", &["[controller.task]"]);
     assert!(!dir.path().join("o").exists(), "no output before the error");
+}
+
+#[test]
+fn render_remakes_the_pictures_of_a_run_at_a_chosen_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let o = detumble(&[
+        "run",
+        "scenarios/passive_impact.toml",
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let gif = run.join("animation.gif");
+    let before = std::fs::metadata(&gif).unwrap().len();
+    let o = detumble(&[
+        "render",
+        "scenarios/passive_impact.toml",
+        run.to_str().unwrap(),
+        "--gif-width",
+        "320",
+        "--gif-frames",
+        "40",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("animation.gif"));
+    let after = std::fs::metadata(&gif).unwrap().len();
+    assert!(after < before, "smaller GIF expected: {after} vs {before}");
+    // Not a run directory: exit 2 naming the missing file.
+    let o = detumble(&[
+        "render",
+        "scenarios/passive_impact.toml",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_input_error(&o, "run directory", &["timeseries.csv"]);
+    // Out-of-range size: exit 2 naming the option.
+    let o = detumble(&[
+        "render",
+        "scenarios/passive_impact.toml",
+        run.to_str().unwrap(),
+        "--gif-width",
+        "10",
+    ]);
+    assert_input_error(&o, "--gif-width", &["160"]);
 }

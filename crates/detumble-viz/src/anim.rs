@@ -212,16 +212,23 @@ pub fn draw_frame(
         f.lambda,
         f.spin.to_degrees()
     );
-    painter.draw(&mut pix, 12.0, 22.0, 17.0, &line, [20, 20, 20]);
-    painter.draw(&mut pix, 12.0, h as f32 - 12.0, 15.0, title, [90, 90, 90]);
-    // Scale bar: 0.5 m.
-    let (x0, y0) = (
-        w as f32 - 20.0 - (0.5 * v_scale(&v)) as f32,
-        h as f32 - 18.0,
+    // Text and the scale bar shrink with the canvas, so a small README GIF keeps its layout.
+    let k = w as f32 / WIDTH as f32;
+    painter.draw(&mut pix, 12.0 * k, 22.0 * k, 17.0 * k, &line, [20, 20, 20]);
+    painter.draw(
+        &mut pix,
+        12.0 * k,
+        h as f32 - 12.0 * k,
+        15.0 * k,
+        title,
+        [90, 90, 90],
     );
+    // Scale bar: 0.5 m.
+    let x1 = w as f32 - 20.0 * k;
+    let (x0, y0) = (x1 - (0.5 * v.scale) as f32, h as f32 - 18.0 * k);
     let mut pb = PathBuilder::new();
     pb.move_to(x0, y0);
-    pb.line_to(w as f32 - 20.0, y0);
+    pb.line_to(x1, y0);
     if let Some(path) = pb.finish() {
         pix.stroke_path(
             &path,
@@ -234,25 +241,23 @@ pub fn draw_frame(
             None,
         );
     }
-    painter.draw(&mut pix, x0, y0 - 7.0, 14.0, "0.5 m", [40, 40, 40]);
+    painter.draw(&mut pix, x0, y0 - 7.0 * k, 14.0 * k, "0.5 m", [40, 40, 40]);
     Ok(pix)
 }
 
-fn v_scale(v: &View) -> f64 {
-    v.scale
-}
-
-/// Canvas height for a scene of this aspect at [`WIDTH`].
-pub fn height_for(scene: &Scene) -> u32 {
+/// Canvas height for a scene of this aspect at `width` px (same limits as at [`WIDTH`], scaled).
+pub fn height_for(scene: &Scene, width: u32) -> u32 {
     let b = &scene.bounds;
     let aspect = (b[3] - b[2]) / (b[1] - b[0]);
-    ((WIDTH as f64 * aspect) as u32 + 60).clamp(360, 600) & !1
+    let k = width as f64 / WIDTH as f64;
+    let h = (width as f64 * aspect + 60.0).clamp(360.0 * k, 600.0 * k);
+    (h as u32).max(2) & !1
 }
 
-/// Encodes the scene as a looping GIF at `path`.
-pub fn write_gif(scene: &Scene, tr: &Trace, path: &Path) -> Result<(), VizError> {
+/// Encodes the scene as a looping GIF `width` px wide at `path`.
+pub fn write_gif(scene: &Scene, tr: &Trace, path: &Path, width: u32) -> Result<(), VizError> {
     let painter = Painter::new()?;
-    let (w, h) = (WIDTH, height_for(scene));
+    let (w, h) = (width, height_for(scene, width));
     let title = format!("{}   (detumble)", tr.label());
     let n = scene.frames.len();
     let span = scene.frames.last().map_or(0.0, |f| f.t) - scene.frames.first().map_or(0.0, |f| f.t);

@@ -47,7 +47,10 @@ pub(crate) fn staged(
 ) -> Result<(), VizError> {
     let name = dst.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     let tmp = dst.with_file_name(format!(".partial-{name}"));
-    write(&tmp)?;
+    if let Err(e) = write(&tmp) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
     std::fs::rename(&tmp, dst).map_err(|e| VizError::Io(format!("{}: {e}", dst.display())))
 }
 
@@ -65,16 +68,99 @@ pub struct Rendered {
     pub files: Vec<PathBuf>,
 }
 
+/// Size of the animation (the plots and the replay have fixed sizes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// GIF width, px.
+    pub gif_width: u32,
+    /// GIF frame budget.
+    pub gif_frames: usize,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        Self {
+            gif_width: anim::WIDTH,
+            gif_frames: anim::MAX_FRAMES,
+        }
+    }
+}
+
+impl RenderOptions {
+    /// Checks the sizes (a GIF is at most 65535 px wide; a scene needs a few frames).
+    pub fn validate(&self) -> Result<(), VizError> {
+        if !(160..=4096).contains(&self.gif_width) {
+            return Err(VizError::Input(format!(
+                "gif width {} px: must be within 160..=4096",
+                self.gif_width
+            )));
+        }
+        if !(2..=2000).contains(&self.gif_frames) {
+            return Err(VizError::Input(format!(
+                "gif frames {}: must be within 2..=2000",
+                self.gif_frames
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// Plots (`dir/plots/*.png|svg`), `dir/animation.gif` and `dir/replay.html` of the run in `dir`.
 pub fn render_run(dir: &Path, scenario: &Scenario) -> Result<Rendered, VizError> {
+    render_run_with(dir, scenario, &RenderOptions::default())
+}
+
+/// [`render_run`] with a chosen animation size.
+pub fn render_run_with(
+    dir: &Path,
+    scenario: &Scenario,
+    opts: &RenderOptions,
+) -> Result<Rendered, VizError> {
+    opts.validate()?;
     let tr = Trace::read(dir)?;
     let mut files = plots::run_plots(&tr, &dir.join("plots"))?;
-    let frames = scene::frames(&tr, scenario, anim::MAX_FRAMES)?;
+    let frames = scene::frames(&tr, scenario, opts.gif_frames)?;
     let gif = dir.join("animation.gif");
-    anim::write_gif(&frames, &tr, &gif)?;
+    anim::write_gif(&frames, &tr, &gif, opts.gif_width)?;
     files.push(gif);
     let html = dir.join("replay.html");
     replay::write_html(&tr, scenario, &html)?;
     files.push(html);
     Ok(Rendered { files })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_write_leaves_the_previous_file_and_no_complete_looking_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let dst = dir.path().join("plot.png");
+        std::fs::write(&dst, b"old").unwrap();
+        let r = staged(&dst, |tmp| {
+            std::fs::write(tmp, b"half").unwrap();
+            Err(VizError::Draw("interrupted".into()))
+        });
+        assert!(r.is_err());
+        assert_eq!(std::fs::read(&dst).unwrap(), b"old");
+        // The half-written temporary is cleaned up; it never carried the final name.
+        assert!(!dir.path().join(".partial-plot.png").exists());
+        write_bytes(&dst, b"new").unwrap();
+        assert_eq!(std::fs::read(&dst).unwrap(), b"new");
+        assert!(!dir.path().join(".partial-plot.png").exists());
+    }
+
+    #[test]
+    fn a_new_file_appears_only_complete() {
+        let dir = tempfile::tempdir().unwrap();
+        let dst = dir.path().join("replay.html");
+        staged(&dst, |tmp| {
+            std::fs::write(tmp, b"<html>").unwrap();
+            assert!(!dst.exists(), "visible before it is complete");
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(std::fs::read(&dst).unwrap(), b"<html>");
+    }
 }

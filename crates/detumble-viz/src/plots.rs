@@ -107,7 +107,7 @@ fn err<E: std::fmt::Debug>(e: E) -> VizError {
 
 /// A chart of `lines` on `area`, with vertical markers at `events`.
 macro_rules! chart_body {
-    ($area:expr, $title:expr, $xlab:expr, $ylab:expr, $x:expr, $yr:expr, $lines:expr, $events:expr, $ylo:expr, $yhi:expr) => {{
+    ($area:expr, $title:expr, $xlab:expr, $ylab:expr, $x:expr, $yr:expr, $lines:expr, $events:expr, $ylo:expr, $yhi:expr, $yfmt:expr) => {{
         let mut c = ChartBuilder::on($area)
             .caption($title, (FONT, 26))
             .margin(18)
@@ -118,6 +118,7 @@ macro_rules! chart_body {
         c.configure_mesh()
             .x_desc($xlab)
             .y_desc($ylab)
+            .y_label_formatter($yfmt)
             .label_style((FONT, 18))
             .axis_desc_style((FONT, 20))
             .light_line_style(RGBColor(235, 235, 235))
@@ -172,7 +173,22 @@ pub fn chart<DB: DrawingBackend>(
     events: &[(f64, &str)],
 ) -> Result<(), VizError> {
     let (lo, hi) = y_range(lines, false);
-    chart_body!(area, title, xlab, ylab, x, lo..hi, lines, events, lo, hi);
+    // As many decimals as a tenth of the range needs, so ticks neither repeat nor run long.
+    let decimals = (-((hi - lo) / 10.0).log10().floor()).clamp(0.0, 9.0) as usize;
+    let fmt = move |v: &f64| format!("{v:.decimals$}");
+    chart_body!(
+        area,
+        title,
+        xlab,
+        ylab,
+        x,
+        lo..hi,
+        lines,
+        events,
+        lo,
+        hi,
+        &fmt
+    );
     Ok(())
 }
 
@@ -208,7 +224,8 @@ pub fn log_chart<DB: DrawingBackend>(
         lines,
         events,
         lo,
-        hi
+        hi,
+        &|v: &f64| format!("{v:.0e}")
     );
     Ok(())
 }
@@ -355,8 +372,27 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
     // Tip error in the target frame (target-frame controllers).
     let gap = dcol(tr, "gap_m");
     if gap.iter().any(|v| v.is_finite()) {
-        let mm = |v: Vec<f64>| v.into_iter().map(|x| x * 1e3).collect::<Vec<_>>();
-        let deg = |v: Vec<f64>| v.into_iter().map(f64::to_degrees).collect::<Vec<_>>();
+        // After FINISHED the tip backs away on purpose and the errors grow without meaning;
+        // plotting them would squash the DETUMBLE phase to a flat line, so the window ends
+        // shortly after FINISHED.
+        let x_err = match tr.event("t_finished_s") {
+            Some(tf) => (x.0, x.1.min(tf + 0.05 * (x.1 - x.0))),
+            None => x,
+        };
+        let td: Vec<f64> = td.iter().copied().take_while(|v| *v <= x_err.1).collect();
+        let keep = td.len();
+        let mm = |v: Vec<f64>| {
+            v.into_iter()
+                .take(keep)
+                .map(|x| x * 1e3)
+                .collect::<Vec<_>>()
+        };
+        let deg = |v: Vec<f64>| {
+            v.into_iter()
+                .take(keep)
+                .map(f64::to_degrees)
+                .collect::<Vec<_>>()
+        };
         files.extend(save(
             dir,
             "tip_error",
@@ -383,7 +419,7 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
                     false,
                 ),
             ],
-            x,
+            x_err,
         )?);
     }
     // Joint torques.
@@ -509,6 +545,7 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
 
 /// The `compare` overlay: target spin along the initial spin axis, every controller.
 pub fn compare_spin(runs: &[Trace], dir: &Path) -> Result<Vec<PathBuf>, VizError> {
+    std::fs::create_dir_all(dir).map_err(|e| VizError::Io(format!("{}: {e}", dir.display())))?;
     let mut lines = Vec::new();
     let mut x = (0.0f64, 1e-9f64);
     let mut scenario = String::new();

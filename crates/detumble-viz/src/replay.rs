@@ -77,12 +77,24 @@ fn series(tr: &Trace) -> Value {
                 .sum::<f64>()
         })
         .collect();
+    // As in the tip-error plot: after FINISHED the tip backs away on purpose, so the tangential
+    // error is left out (null) from shortly after it, and the panel keeps the DETUMBLE scale.
+    let mut tang = d("tangential_error_m");
+    if let (Some(tf), Some(t_end)) = (tr.event("t_finished_s"), t.last()) {
+        let cut = tf + 0.05 * (t_end - t[0]);
+        let td = d("t_s");
+        for (v, ti) in tang.iter_mut().zip(&td) {
+            if *ti > cut {
+                *v = f64::NAN;
+            }
+        }
+    }
     json!({
         "t": pick(t, 1.0),
         "spin_deg_s": pick(&spin, 180.0 / std::f64::consts::PI),
         "lambda_n": pick(&lam, 1.0),
         "f_ref_n": pick(&d("f_ref_n"), 1.0),
-        "tangential_mm": pick(&d("tangential_error_m"), 1e3),
+        "tangential_mm": pick(&tang, 1e3),
     })
 }
 

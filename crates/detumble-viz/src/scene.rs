@@ -277,7 +277,8 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
             target_axes: axes,
             tip: cam.p(&data.tip_pos_w),
             contact,
-            lambda: lam,
+            // λ ≥ 0 by the contact law; adding 0.0 turns a logged -0.0 into 0.00 on screen.
+            lambda: lam.max(0.0) + 0.0,
             spin: w.norm(),
         });
     }

@@ -101,13 +101,44 @@ impl Trace {
             std::fs::read_to_string(&p)
                 .map_err(|e| VizError::Input(format!("{}: {e}", p.display())))
         };
-        let series = Table::parse(&read("timeseries.csv")?, "timeseries.csv")?;
-        let diag = Table::parse(&read("diagnostics.csv")?, "diagnostics.csv")?;
+        let path = |name: &str| dir.join(name).display().to_string();
+        let series = Table::parse(&read("timeseries.csv")?, &path("timeseries.csv"))?;
+        let diag = Table::parse(&read("diagnostics.csv")?, &path("diagnostics.csv"))?;
         let summary: Value = serde_json::from_str(&read("summary.json")?)
-            .map_err(|e| VizError::Input(format!("summary.json: {e}")))?;
+            .map_err(|e| VizError::Input(format!("{}: {e}", path("summary.json"))))?;
         let n_joints = (1..)
             .take_while(|k| series.cols.contains_key(&format!("q_{k}_rad")))
             .count();
+        // Check the whole output contract once here, so that drawing code can index columns
+        // without a missing one turning into a panic.
+        let check = |table: &Table, file: &str, names: &mut dyn Iterator<Item = String>| {
+            for name in names {
+                if name != "phase" && !table.cols.contains_key(&name) {
+                    return Err(VizError::Input(format!(
+                        "{}: missing column '{name}' (not a Detumble run file?)",
+                        dir.join(file).display()
+                    )));
+                }
+            }
+            Ok(())
+        };
+        check(
+            &series,
+            "timeseries.csv",
+            &mut detumble_io::run::csv_header(n_joints).into_iter(),
+        )?;
+        check(
+            &diag,
+            "diagnostics.csv",
+            &mut detumble_io::run::DIAG_HEADER.split(',').map(str::to_string),
+        )?;
+        if series.rows < 2 {
+            return Err(VizError::Input(format!(
+                "{}: {} data rows; a picture needs at least 2",
+                dir.join("timeseries.csv").display(),
+                series.rows
+            )));
+        }
         Ok(Self {
             series,
             diag,

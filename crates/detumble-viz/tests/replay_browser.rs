@@ -16,8 +16,10 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn find(names: &[&str], env: &str) -> Option<PathBuf> {
+    // An explicit path wins, and is taken at its word: if it does not exist there is no browser.
     if let Ok(p) = std::env::var(env) {
-        return Some(PathBuf::from(p));
+        let p = PathBuf::from(p);
+        return p.is_file().then_some(p);
     }
     let path = std::env::var("PATH").unwrap_or_default();
     for n in names {
@@ -82,22 +84,54 @@ struct Driver {
     child: Child,
     port: u16,
     session: String,
+    /// The browser's fresh profile directory; every browser process names it on its command line.
+    profile: PathBuf,
+}
+
+/// Pids of the browser processes started with this profile (Linux /proc).
+fn browser_pids(profile: &Path) -> Vec<String> {
+    let needle = format!("--user-data-dir={}", profile.display());
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| {
+            let pid = e.file_name().to_string_lossy().into_owned();
+            let cmd = std::fs::read(e.path().join("cmdline")).ok()?;
+            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+            (pid.bytes().all(|b| b.is_ascii_digit()) && cmd.contains(&needle)).then_some(pid)
+        })
+        .collect()
 }
 
 impl Drop for Driver {
     fn drop(&mut self) {
+        // Ask chromedriver to close the browser, wait a little for the reply (it may keep the
+        // connection open, so never read to the end), then stop chromedriver regardless.
         if !self.session.is_empty()
             && let Ok(mut s) = TcpStream::connect(("127.0.0.1", self.port))
         {
+            let _ = s.set_read_timeout(Some(Duration::from_secs(5)));
             let _ = write!(
                 s,
                 "DELETE /session/{} HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\nConnection: close\r\n\r\n",
                 self.session
             );
-            let _ = s.read_to_end(&mut Vec::new());
+            let _ = s.read(&mut [0u8; 4096]);
         }
         let _ = self.child.kill();
         let _ = self.child.wait();
+        // chromedriver answers before the browser has exited, and killing it orphans the browser:
+        // wait for this profile's processes to go, then kill what is left so no test leaks them.
+        let start = Instant::now();
+        while !browser_pids(&self.profile).is_empty() && start.elapsed() < Duration::from_secs(5) {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        let left = browser_pids(&self.profile);
+        if !left.is_empty() {
+            let _ = Command::new("kill").arg("-9").args(&left).status();
+        }
     }
 }
 
@@ -155,8 +189,11 @@ fn replay_plays_in_headless_chromium() {
             !required,
             "DETUMBLE_REQUIRE_BROWSER=1 but chromium/chromedriver were not found"
         );
-        eprintln!(
-            "skipping replay_plays_in_headless_chromium: chromium and chromedriver not found \
+        // Straight to the process's stderr, past the test harness's capture, so that a plain
+        // `cargo test` shows the skip.
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED replay_plays_in_headless_chromium: chromium and chromedriver not found \
              (apt-get install chromium chromium-driver; DETUMBLE_REQUIRE_BROWSER=1 makes this a failure)"
         );
         return;
@@ -183,10 +220,12 @@ fn replay_plays_in_headless_chromium() {
         .stderr(Stdio::null())
         .spawn()
         .expect("start chromedriver");
+    let profile = dir.path().join("profile");
     let mut d = Driver {
         child,
         port,
         session: String::new(),
+        profile: profile.clone(),
     };
     let start = Instant::now();
     while TcpStream::connect(("127.0.0.1", port)).is_err() {
@@ -196,7 +235,6 @@ fn replay_plays_in_headless_chromium() {
         );
         std::thread::sleep(Duration::from_millis(100));
     }
-    let profile = dir.path().join("profile");
     let caps = json!({ "capabilities": { "alwaysMatch": {
         "browserName": "chrome",
         "goog:chromeOptions": {

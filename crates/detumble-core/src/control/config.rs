@@ -87,6 +87,10 @@ pub struct HybridConfig {
     pub standoff: f64,
     /// Approach speed of the normal reference, m/s.
     pub approach_speed: f64,
+    /// Acceleration limit of the normal reference while it starts or stops moving, m/s²; keeps
+    /// a velocity step (and the torque spike it would cause in the stiff inner loop) out of the
+    /// approach.
+    pub approach_accel: f64,
     /// Synchronisation time before descending, s.
     pub sync_s: f64,
     /// Touch-down threshold on the measured push, N.
@@ -149,6 +153,7 @@ impl HybridConfig {
             finish_fraction: 0.005,
             standoff: 0.03,
             approach_speed: 0.01,
+            approach_accel: 0.04,
             sync_s: 1.0,
             touch_force: 0.05,
             max_tangential: 0.02,

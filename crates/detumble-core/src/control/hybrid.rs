@@ -225,18 +225,24 @@ impl HybridController {
                     return false;
                 }
                 let descend = self.touched || t - self.t_phase >= self.cfg.sync_s;
-                if descend {
-                    self.z_app -= self.cfg.approach_speed * dt;
-                    self.z_app_dot = -self.cfg.approach_speed;
+                let (v_max, a_max) = (self.cfg.approach_speed, self.cfg.approach_accel);
+                // The speed wanted now: the full descent speed, or towards the standoff no
+                // faster than the remaining distance lets it stop at the acceleration limit. Near
+                // the standoff the law turns linear (time constant 0.1 s), so the discrete
+                // acceleration limit cannot chatter around the square root's infinite slope.
+                let v_want = if descend {
+                    -v_max
                 } else {
-                    let step = (self.cfg.standoff - self.z_app)
-                        .clamp(-self.cfg.approach_speed * dt, self.cfg.approach_speed * dt);
-                    self.z_app += step;
-                    self.z_app_dot = step / dt;
-                }
+                    let e = self.cfg.standoff - self.z_app;
+                    let v = (2.0 * a_max * e.abs()).sqrt().min(10.0 * e.abs());
+                    (e.signum() * v).clamp(-v_max, v_max)
+                };
+                let v_prev = self.z_app_dot;
+                self.z_app_dot = v_prev + (v_want - v_prev).clamp(-a_max * dt, a_max * dt);
+                self.z_app += self.z_app_dot * dt;
                 self.z_c = self.z_app;
                 self.z_c_dot = self.z_app_dot;
-                self.z_c_ddot = 0.0;
+                self.z_c_ddot = (self.z_app_dot - v_prev) / dt;
                 if lambda > self.cfg.touch_force {
                     self.phase = Phase::Detumble;
                     if !self.touched {

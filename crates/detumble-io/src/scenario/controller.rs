@@ -146,6 +146,7 @@ struct PushSec {
 struct ApproachSec {
     standoff_m: Option<f64>,
     speed_m_s: Option<f64>,
+    accel_m_s2: Option<f64>,
     sync_s: Option<f64>,
     touch_force_n: Option<f64>,
 }
@@ -366,6 +367,7 @@ impl ControllerSec {
             finish_fraction,
             standoff: nonneg("approach.standoff_m", a.standoff_m, 0.03)?,
             approach_speed: pos("approach.speed_m_s", a.speed_m_s, 0.01)?,
+            approach_accel: pos("approach.accel_m_s2", a.accel_m_s2, 0.04)?,
             sync_s: nonneg("approach.sync_s", a.sync_s, 1.0)?,
             touch_force: pos("approach.touch_force_n", a.touch_force_n, 0.05)?,
             max_tangential: pos("watchdog.max_tangential_m", wd.max_tangential_m, 0.02)?,
