@@ -236,3 +236,44 @@ fn constant_push_schedule_also_detumbles() {
     assert!(num(&s["spin_ratio"]) <= 0.01, "{}", s["spin_ratio"]);
     assert!(num(&s["checks"]["peak_contact_force_detumble_n"]) <= 3.0);
 }
+
+/// The approach starts without a torque kick: the feedback fades in over `soft_start_s` (the
+/// arm starts at rest while the contact point moves with the turning target) and the normal
+/// reference speeds up at `accel_m_s2`, so the descent start is no velocity step. Before these,
+/// the first sample asked 70 N m and the descent start a 23 N m step within one millisecond.
+#[test]
+fn approach_starts_without_a_torque_kick() {
+    let run = RUNS
+        .runs
+        .iter()
+        .find(|r| r.summary["controller"] == "hybrid")
+        .unwrap();
+    let text = std::fs::read_to_string(run.out_dir.join("timeseries.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let taus: Vec<usize> = (0..header.len())
+        .filter(|&i| header[i].starts_with("tau_"))
+        .collect();
+    let (mut peak, mut step, mut prev): (f64, f64, Option<Vec<f64>>) = (0.0, 0.0, None);
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        if f[1] != "APPROACH" {
+            break;
+        }
+        let t: f64 = f[0].parse().unwrap();
+        let tau: Vec<f64> = taus.iter().map(|&i| f[i].parse().unwrap()).collect();
+        peak = tau.iter().fold(peak, |m, v| m.max(v.abs()));
+        if let Some(p) = &prev
+            && t > 0.2
+        {
+            step = p
+                .iter()
+                .zip(&tau)
+                .fold(step, |m, (a, b)| m.max((a - b).abs()));
+        }
+        prev = Some(tau);
+    }
+    println!("approach: peak |tau| {peak:.2} N m, largest step {step:.3} N m");
+    assert!(peak < 30.0, "peak torque {peak} N m in APPROACH");
+    assert!(step < 2.0, "torque step {step} N m per ms in APPROACH");
+}

@@ -184,6 +184,9 @@ pub fn draw_frame(
     let v = View::fit(&scene.bounds, w, h);
     let f = &scene.frames[i];
     poly(&mut pix, &v, &f.target, TARGET.0, TARGET.1, true, 2.0);
+    for e in &f.target_edges {
+        poly(&mut pix, &v, e, TARGET.1, TARGET.1, false, 1.2);
+    }
     for (k, end) in f.target_axes[1..].iter().enumerate() {
         if scene.planar && k == 2 {
             continue;
@@ -191,6 +194,9 @@ pub fn draw_frame(
         arrow(&mut pix, &v, &f.target_axes[0], end, AXES[k], 2.0);
     }
     poly(&mut pix, &v, &f.base, BASE.0, BASE.1, true, 2.0);
+    for e in &f.base_edges {
+        poly(&mut pix, &v, e, BASE.1, BASE.1, false, 1.2);
+    }
     let trail: Vec<P2> = scene.frames[i.saturating_sub(75)..=i]
         .iter()
         .map(|g| g.tip)

@@ -38,7 +38,10 @@ fn scene_json(s: &Scene) -> Value {
         .map(|f| {
             json!({
                 "t": r4(f.t), "phase": f.phase, "base": pts(&f.base), "arm": pts(&f.arm),
-                "target": pts(&f.target), "axes": pts(&f.target_axes), "tip": pts(&[f.tip]),
+                "target": pts(&f.target),
+                "target_edges": f.target_edges.iter().map(|e| pts(e)).collect::<Vec<_>>(),
+                "base_edges": f.base_edges.iter().map(|e| pts(e)).collect::<Vec<_>>(),
+                "axes": pts(&f.target_axes), "tip": pts(&[f.tip]),
                 "contact": f.contact.map(|(a, b)| pts(&[a, b])),
                 "lambda": r4(f.lambda), "spin": r4(f.spin.to_degrees()),
             })

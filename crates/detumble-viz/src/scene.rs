@@ -59,6 +59,11 @@ pub struct Frame {
     pub arm: Vec<P2>,
     /// Target outline (convex polygon).
     pub target: Vec<P2>,
+    /// Target edges, drawn over the outline in the oblique view (empty in the top view, where
+    /// the outline says it all).
+    pub target_edges: Vec<[P2; 2]>,
+    /// Base edges (as the target's).
+    pub base_edges: Vec<[P2; 2]>,
     /// Target CoM and the ends of its body axes x, y, z.
     pub target_axes: [P2; 4],
     /// Tip point.
@@ -129,6 +134,45 @@ fn box_corners(half: &Vector3<f64>) -> Vec<Vector3<f64>> {
         }
     }
     v
+}
+
+/// Face planes `(n, d)` of the box with these half extents.
+fn box_faces(half: &Vector3<f64>) -> Vec<(Vector3<f64>, f64)> {
+    (0..3)
+        .flat_map(|k| {
+            let e = Vector3::ith(k, 1.0);
+            [(e, half[k]), (-e, half[k])]
+        })
+        .collect()
+}
+
+/// Edges of a convex polytope as vertex index pairs: two vertices bound an edge when they lie
+/// on two common faces (the segment between them is then on both planes).
+pub fn polytope_edges(
+    vertices: &[Vector3<f64>],
+    faces: &[(Vector3<f64>, f64)],
+) -> Vec<(usize, usize)> {
+    let scale = vertices.iter().map(|v| v.norm()).fold(1e-9, f64::max);
+    let on: Vec<Vec<usize>> = vertices
+        .iter()
+        .map(|v| {
+            (0..faces.len())
+                .filter(|&f| (faces[f].0.dot(v) - faces[f].1).abs() <= 1e-9 * scale)
+                .collect()
+        })
+        .collect();
+    let mut out = Vec::new();
+    for i in 0..vertices.len() {
+        for j in i + 1..vertices.len() {
+            if (vertices[i] - vertices[j]).norm() <= 1e-9 * scale {
+                continue;
+            }
+            if on[i].iter().filter(|f| on[j].contains(f)).count() >= 2 {
+                out.push((i, j));
+            }
+        }
+    }
+    out
 }
 
 /// Vertices of a convex polytope `{x : n_f · x ≤ d_f}` (every triple of planes, kept if inside).
@@ -209,10 +253,22 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
         return Err(VizError::Input("timeseries.csv has no rows".into()));
     }
     let stride = rows.div_ceil(max_frames.max(1)).max(1);
-    let base_corners = box_corners(&equivalent_box(&model.base));
-    let target_local = match &sc.model.target.geometry {
-        Geometry::Box { half } => box_corners(half),
-        Geometry::Polytope { faces } => polytope_vertices(faces),
+    let base_half = equivalent_box(&model.base);
+    let base_corners = box_corners(&base_half);
+    let (target_local, target_faces) = match &sc.model.target.geometry {
+        Geometry::Box { half } => (box_corners(half), box_faces(half)),
+        Geometry::Polytope { faces } => (polytope_vertices(faces), faces.clone()),
+    };
+    let (base_pairs, target_pairs) = if planar {
+        (Vec::new(), Vec::new())
+    } else {
+        (
+            polytope_edges(&base_corners, &box_faces(&base_half)),
+            polytope_edges(&target_local, &target_faces),
+        )
+    };
+    let edges = |pairs: &[(usize, usize)], pts: &[P2]| -> Vec<[P2; 2]> {
+        pairs.iter().map(|&(a, b)| [pts[a], pts[b]]).collect()
     };
     let axis_len = target_local.iter().map(|v| v.norm()).fold(0.3, f64::max) * 0.9;
     let lam_col: Vec<f64> = {
@@ -241,18 +297,20 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
         });
         kinematics::forward_kinematics(model, &mut data, &state);
         let rb = *state.quat_b_w.to_rotation_matrix().matrix();
-        let base = hull(
-            base_corners
-                .iter()
-                .map(|c| cam.p(&(state.r_b_w + rb * c)))
-                .collect(),
-        );
+        let base_px: Vec<P2> = base_corners
+            .iter()
+            .map(|c| cam.p(&(state.r_b_w + rb * c)))
+            .collect();
+        let base_edges = edges(&base_pairs, &base_px);
+        let base = hull(base_px);
         let mut arm = vec![cam.p(&state.r_b_w)];
         arm.extend((1..=n).map(|k| cam.p(&data.origin_w[k])));
         arm.push(cam.p(&data.tip_pos_w));
         let rt = v3(tr, "r_t_w", "_m", i)?;
         let at = *quat(tr, "quat_t_w", i)?.to_rotation_matrix().matrix();
-        let target = hull(target_local.iter().map(|c| cam.p(&(rt + at * c))).collect());
+        let target_px: Vec<P2> = target_local.iter().map(|c| cam.p(&(rt + at * c))).collect();
+        let target_edges = edges(&target_pairs, &target_px);
+        let target = hull(target_px);
         let axes = [
             cam.p(&rt),
             cam.p(&(rt + at * Vector3::x() * axis_len)),
@@ -274,6 +332,8 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
             base,
             arm,
             target,
+            target_edges,
+            base_edges,
             target_axes: axes,
             tip: cam.p(&data.tip_pos_w),
             contact,
@@ -336,6 +396,37 @@ mod tests {
         .map(|n| (n, 1.0))
         .collect();
         assert_eq!(polytope_vertices(&faces).len(), 8);
+    }
+
+    #[test]
+    fn a_box_has_twelve_edges_of_the_right_lengths() {
+        let half = Vector3::new(0.5, 0.4, 0.3);
+        let v = box_corners(&half);
+        let e = polytope_edges(&v, &box_faces(&half));
+        assert_eq!(e.len(), 12);
+        let mut lengths: Vec<f64> = e.iter().map(|&(a, b)| (v[a] - v[b]).norm()).collect();
+        lengths.sort_by(f64::total_cmp);
+        for (k, want) in [0.6, 0.8, 1.0].iter().enumerate() {
+            for l in &lengths[4 * k..4 * k + 4] {
+                assert!((l - want).abs() < 1e-12, "{lengths:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_tetrahedron_has_six_edges() {
+        let faces: Vec<(Vector3<f64>, f64)> = [
+            Vector3::new(1.0, 1.0, 1.0),
+            Vector3::new(-1.0, -1.0, 1.0),
+            Vector3::new(-1.0, 1.0, -1.0),
+            Vector3::new(1.0, -1.0, -1.0),
+        ]
+        .into_iter()
+        .map(|n| (n.normalize(), 0.5))
+        .collect();
+        let v = polytope_vertices(&faces);
+        assert_eq!(v.len(), 4);
+        assert_eq!(polytope_edges(&v, &faces).len(), 6);
     }
 
     #[test]

@@ -91,6 +91,10 @@ pub struct HybridConfig {
     /// a velocity step (and the torque spike it would cause in the stiff inner loop) out of the
     /// approach.
     pub approach_accel: f64,
+    /// Soft start, s: the tangential/orientation/normal feedback rises smoothly from zero over
+    /// this time after the controller's first sample, so the error the arm starts with (at
+    /// rest while the contact point moves with the turning target) is not one torque kick.
+    pub soft_start_s: f64,
     /// Synchronisation time before descending, s.
     pub sync_s: f64,
     /// Touch-down threshold on the measured push, N.
@@ -154,6 +158,7 @@ impl HybridConfig {
             standoff: 0.03,
             approach_speed: 0.01,
             approach_accel: 0.04,
+            soft_start_s: 0.1,
             sync_s: 1.0,
             touch_force: 0.05,
             max_tangential: 0.02,

@@ -48,6 +48,8 @@ pub struct HybridController {
     reach_max: f64,
     phase: Phase,
     started: bool,
+    /// Time of the first sample, s (soft start).
+    t_start: f64,
     touched: bool,
     t_phase: f64,
     t_touch: f64,
@@ -137,6 +139,7 @@ impl HybridController {
             k_omega,
             phase: Phase::Approach,
             started: false,
+            t_start: 0.0,
             touched: false,
             t_phase: 0.0,
             t_touch: 0.0,
@@ -344,8 +347,15 @@ impl HybridController {
     }
 
     /// The inertial tip acceleration the current phase asks for.
-    fn command(&mut self, b: &Bodies, rel: &Relative) -> Vector6<f64> {
+    fn command(&mut self, b: &Bodies, rel: &Relative, now: f64) -> Vector6<f64> {
         let cfg = &self.cfg;
+        // Soft start: smoothstep 0 -> 1 over soft_start_s (C1, so no step in the torque rate).
+        let soft = if cfg.soft_start_s > 0.0 {
+            let u = ((now - self.t_start) / cfg.soft_start_s).clamp(0.0, 1.0);
+            u * u * (3.0 - 2.0 * u)
+        } else {
+            1.0
+        };
         let dt = cfg.dt;
         if self.phase == Phase::Detumble && cfg.strategy == Strategy::InertialImpedance {
             let (kp, kd) = cfg.inner;
@@ -359,21 +369,24 @@ impl HybridController {
         let z_dd = self.z_c_ddot + kpn * (self.z_c - rel.z) + kdn * (self.z_c_dot - rel.z_dot);
         let tp = &cfg.tangential;
         // Integrators with a clamp worth 5 mm (tangential) / 5 mrad (orientation) of P action.
-        self.int_y += rel.y * dt;
+        // The integrators fill only as fast as the soft start lets the feedback act, so they
+        // do not wind up on the start error.
+        self.int_y += rel.y * (dt * soft);
         if tp.ki > 0.0 {
             let cap = 0.005 * tp.kp / tp.ki;
             self.int_y = self.int_y.map(|v| v.clamp(-cap, cap));
         }
         let y_dd = -rel.y * tp.kp - self.int_y * tp.ki - rel.y_dot * tp.kd;
         let op = &cfg.orientation;
-        self.int_e += rel.e_o_t * dt;
+        self.int_e += rel.e_o_t * (dt * soft);
         if op.ki > 0.0 {
             let cap = 0.005 * op.kp / op.ki;
             self.int_e = self.int_e.map(|v| v.clamp(-cap, cap));
         }
         let w_dd = rel.e_o_t * op.kp + self.int_e * op.ki - rel.omega_r_t * op.kd;
         let t = &self.task;
-        let rho_dd = t.n_t * z_dd + t.t1_t * y_dd.x + t.t2_t * y_dd.y;
+        let rho_dd = (t.n_t * z_dd + t.t1_t * y_dd.x + t.t2_t * y_dd.y) * soft;
+        let w_dd = w_dd * soft;
         let (a_t, alpha_t) = if cfg.feedforward {
             // The target's recoil from the measured push (known mass properties).
             let f_t = -self.measured_force;
@@ -423,6 +436,7 @@ impl Controller for HybridController {
             self.task.align(&b.a_t_w.tr_mul(&b.a_h_w));
             self.omega0 = b.omega_t_w.norm();
             self.t_phase = s.t;
+            self.t_start = s.t;
             self.z_app = self.task.relative(&b).z;
         }
         let rel = self.task.relative(&b);
@@ -442,7 +456,7 @@ impl Controller for HybridController {
             reach: (b.p_h_w - p1).norm(),
         };
         if self.advance_phase(&b, &rel, lambda, &s.chaser, s.t) {
-            let xdd = self.command(&b, &rel);
+            let xdd = self.command(&b, &rel, s.t);
             let f = m.contact_force_w;
             let f_h = Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
             let ok = self.res.torques(&self.model, &s.chaser, &xdd, &f_h, tau);

@@ -147,6 +147,7 @@ struct ApproachSec {
     standoff_m: Option<f64>,
     speed_m_s: Option<f64>,
     accel_m_s2: Option<f64>,
+    soft_start_s: Option<f64>,
     sync_s: Option<f64>,
     touch_force_n: Option<f64>,
 }
@@ -368,6 +369,7 @@ impl ControllerSec {
             standoff: nonneg("approach.standoff_m", a.standoff_m, 0.03)?,
             approach_speed: pos("approach.speed_m_s", a.speed_m_s, 0.01)?,
             approach_accel: pos("approach.accel_m_s2", a.accel_m_s2, 0.04)?,
+            soft_start_s: nonneg("approach.soft_start_s", a.soft_start_s, 0.1)?,
             sync_s: nonneg("approach.sync_s", a.sync_s, 1.0)?,
             touch_force: pos("approach.touch_force_n", a.touch_force_n, 0.05)?,
             max_tangential: pos("watchdog.max_tangential_m", wd.max_tangential_m, 0.02)?,
