@@ -172,7 +172,7 @@ def main():
         "| what | per step (ns) | real-time factor |",
         "|---|---:|---:|",
         f"| Detumble, whole world, no file output (`cargo bench -p detumble-io --bench world`) | {world_ns:.0f} | {1e6 / world_ns:.0f}x |",
-        f"| Detumble, `detumble demo` (writes timeseries.csv and task.csv every step; median of 5) | {1e6 / demo_rtf:.0f} | {demo_rtf:.0f}x |",
+        f"| Detumble, `detumble demo` (writes timeseries.csv and diagnostics.csv every step, then the pictures, which the real-time factor does not count; median of 5) | {1e6 / demo_rtf:.0f} | {demo_rtf:.0f}x |",
         f"| MuJoCo {mj_version} RK4 `mj_step`, the chaser alone (no target, contact, controller) | {mj_ns:.0f} | {1e6 / mj_ns:.0f}x |",
         "",
         f"Detumble's whole world steps {mj_ns / world_ns:.1f}x faster than MuJoCo's chaser alone. The issue's goal is",
