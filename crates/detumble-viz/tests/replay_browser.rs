@@ -2,7 +2,7 @@
 //! over the W3C WebDriver HTTP protocol (a few requests, written here over a plain TCP socket).
 //! Loads `replay.html` of the demo run from a file:// URL (no network), checks that the page
 //! ran without script errors, that a screenshot is not blank, and that moving the scrubber
-//! changes the scene.
+//! changes the scene, and that Play (at 8x) advances it.
 //!
 //! Without Chromium or chromedriver the test is skipped with a message, unless
 //! `DETUMBLE_REQUIRE_BROWSER=1` (set by `.ci/run`), which turns a missing browser into a failure.
@@ -283,6 +283,21 @@ fn replay_plays_in_headless_chromium() {
     );
     let shot2 = d.screenshot();
     assert_ne!(shot, shot2, "screenshots identical after scrubbing");
+    // Play at 8x from 10 %: the shown time moves on by itself.
+    let start_status = d.exec(
+        "var s = document.getElementById('scrub'); s.value = String(Math.floor(Number(s.max) * 0.1)); \
+         s.dispatchEvent(new Event('input')); var v = document.getElementById('speed'); v.value = '8'; \
+         v.dispatchEvent(new Event('change')); document.getElementById('play').click(); \
+         return document.getElementById('status').textContent;",
+    );
+    std::thread::sleep(Duration::from_millis(800));
+    let played = d.exec(
+        "var st = document.getElementById('status').textContent; document.getElementById('play').click(); return st;",
+    );
+    assert_ne!(
+        start_status, played,
+        "playing did not advance the replay ({start_status} -> {played})"
+    );
     let errors = d.exec("return window.__errors;");
     assert_eq!(errors, json!([]), "errors after interaction: {errors}");
 }
