@@ -4,7 +4,7 @@
 //! overlay of `compare`. Text uses the embedded DejaVu Sans (plotters' `ab_glyph`), so no
 //! system font library is involved.
 //!
-//! This module picks the columns and lays out the figures; [`chart`] draws them.
+//! This module picks the columns and lays out the figures; [`mod@chart`] draws them.
 
 pub mod chart;
 
