@@ -4,6 +4,8 @@
 //! budget that loads nothing from the network; no temporary file left behind. Also a 3D run
 //! (oblique view) and the errors for a directory that is not a run.
 
+mod common;
+
 use detumble_io::scenario::{Scenario, load_scenario};
 use std::path::{Path, PathBuf};
 
@@ -20,21 +22,8 @@ fn render(sc: &Scenario) -> (tempfile::TempDir, PathBuf, detumble_viz::Rendered)
     (dir, out, r)
 }
 
-/// (width, height, distinct colours up to 1000) of a PNG.
 fn png_info(path: &Path) -> (u32, u32, usize) {
-    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0; r.output_buffer_size()];
-    let info = r.next_frame(&mut buf).unwrap();
-    let ch = info.color_type.samples();
-    let mut set = std::collections::HashSet::new();
-    for px in buf[..info.buffer_size()].chunks(ch) {
-        set.insert(px[..3.min(ch)].to_vec());
-        if set.len() >= 1000 {
-            break;
-        }
-    }
-    (info.width, info.height, set.len())
+    common::png_info(&std::fs::read(path).unwrap())
 }
 
 /// Frame count and the first and last frame's pixels of a GIF.

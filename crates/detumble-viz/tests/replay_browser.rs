@@ -7,6 +7,8 @@
 //! Without Chromium or chromedriver the test is skipped with a message, unless
 //! `DETUMBLE_REQUIRE_BROWSER=1` (set by `.ci/run`), which turns a missing browser into a failure.
 
+mod common;
+
 use base64::Engine;
 use serde_json::{Value, json};
 use std::io::{Read, Write};
@@ -159,23 +161,6 @@ impl Driver {
     }
 }
 
-/// Distinct colours in a PNG (a blank page has one or two).
-fn colours(png_bytes: &[u8]) -> usize {
-    let dec = png::Decoder::new(png_bytes);
-    let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0; r.output_buffer_size()];
-    let info = r.next_frame(&mut buf).unwrap();
-    let ch = info.color_type.samples();
-    let mut set = std::collections::HashSet::new();
-    for px in buf[..info.buffer_size()].chunks(ch) {
-        set.insert(px[..3.min(ch)].to_vec());
-        if set.len() > 1000 {
-            break;
-        }
-    }
-    set.len()
-}
-
 #[test]
 fn replay_plays_in_headless_chromium() {
     let required = std::env::var("DETUMBLE_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
@@ -263,7 +248,7 @@ fn replay_plays_in_headless_chromium() {
     assert_eq!(state[1], json!([]), "console/script errors: {}", state[1]);
 
     let shot = d.screenshot();
-    let n = colours(&shot);
+    let (_, _, n) = common::png_info(&shot);
     assert!(n > 20, "screenshot looks blank ({n} colours)");
 
     let before = d.exec("return document.getElementById('scene').toDataURL();");

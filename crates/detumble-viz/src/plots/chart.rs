@@ -158,75 +158,6 @@ macro_rules! chart_body {
     }};
 }
 
-/// A linear-axis chart.
-#[allow(clippy::too_many_arguments)]
-pub fn chart<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    xlab: &str,
-    ylab: &str,
-    x: (f64, f64),
-    lines: &[Line],
-    events: &[(f64, &str)],
-) -> Result<(), VizError> {
-    let (lo, hi) = y_range(lines, false);
-    // As many decimals as a tenth of the range needs, so ticks neither repeat nor run long.
-    let decimals = (-((hi - lo) / 10.0).log10().floor()).clamp(0.0, 9.0) as usize;
-    let fmt = move |v: &f64| format!("{v:.decimals$}");
-    chart_body!(
-        area,
-        title,
-        xlab,
-        ylab,
-        x,
-        lo..hi,
-        lines,
-        events,
-        lo,
-        hi,
-        &fmt
-    );
-    Ok(())
-}
-
-/// A log-y chart (values ≤ 0 are left out).
-pub fn log_chart<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    xlab: &str,
-    ylab: &str,
-    x: (f64, f64),
-    lines: &[Line],
-    events: &[(f64, &str)],
-) -> Result<(), VizError> {
-    let (lo, hi) = y_range(lines, true);
-    let lines: Vec<Line> = lines
-        .iter()
-        .map(|l| Line {
-            label: l.label.clone(),
-            x: l.x.clone(),
-            y: l.y
-                .iter()
-                .map(|v| if *v > 0.0 { *v } else { f64::NAN })
-                .collect(),
-        })
-        .collect();
-    chart_body!(
-        area,
-        title,
-        xlab,
-        ylab,
-        x,
-        (lo..hi).log_scale(),
-        lines,
-        events,
-        lo,
-        hi,
-        &|v: &f64| format!("{v:.0e}")
-    );
-    Ok(())
-}
-
 /// One panel of a figure.
 pub struct Panel<'a> {
     /// Title.
@@ -241,6 +172,62 @@ pub struct Panel<'a> {
     pub events: Vec<(f64, &'a str)>,
 }
 
+/// One panel on `area`: a linear axis with as many decimals as a tenth of the range needs (so
+/// ticks neither repeat nor run long), or a log axis where values ≤ 0 are left out.
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel<'_>,
+    x: (f64, f64),
+) -> Result<(), VizError> {
+    let (lo, hi) = y_range(&p.lines, p.log);
+    let (title, ylab, xlab) = (p.title.as_str(), p.ylab.as_str(), "time (s)");
+    if p.log {
+        let positive: Vec<Line> = p
+            .lines
+            .iter()
+            .map(|l| Line {
+                label: l.label.clone(),
+                x: l.x.clone(),
+                y: l.y
+                    .iter()
+                    .map(|v| if *v > 0.0 { *v } else { f64::NAN })
+                    .collect(),
+            })
+            .collect();
+        let fmt = |v: &f64| format!("{v:.0e}");
+        chart_body!(
+            area,
+            title,
+            xlab,
+            ylab,
+            x,
+            (lo..hi).log_scale(),
+            positive,
+            p.events,
+            lo,
+            hi,
+            &fmt
+        );
+    } else {
+        let decimals = (-((hi - lo) / 10.0).log10().floor()).clamp(0.0, 9.0) as usize;
+        let fmt = move |v: &f64| format!("{v:.decimals$}");
+        chart_body!(
+            area,
+            title,
+            xlab,
+            ylab,
+            x,
+            lo..hi,
+            p.lines,
+            p.events,
+            lo,
+            hi,
+            &fmt
+        );
+    }
+    Ok(())
+}
+
 fn render_panels<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     panels: &[Panel<'_>],
@@ -249,11 +236,7 @@ fn render_panels<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(err)?;
     let areas = root.split_evenly((panels.len(), 1));
     for (p, a) in panels.iter().zip(areas.iter()) {
-        if p.log {
-            log_chart(a, &p.title, "time (s)", &p.ylab, x, &p.lines, &p.events)?;
-        } else {
-            chart(a, &p.title, "time (s)", &p.ylab, x, &p.lines, &p.events)?;
-        }
+        draw_panel(a, p, x)?;
     }
     root.present().map_err(err)
 }

@@ -8,7 +8,7 @@
 
 pub mod chart;
 
-pub use chart::{Line, Panel, SIZE, chart, log_chart, register_font, save};
+pub use chart::{Line, Panel, SIZE, register_font, save};
 
 use crate::VizError;
 use crate::trace::Trace;
