@@ -15,5 +15,4 @@ bin=target/release/detumble
 mkdir -p docs
 cp "$out/demo/animation.gif" docs/demo.gif
 cp "$out/compare/plots/compare_spin.png" docs/compare_spin.png
-cp "$out/demo/plots/contact_force.png" docs/contact_force.png
-ls -l docs/demo.gif docs/compare_spin.png docs/contact_force.png
+ls -l docs/demo.gif docs/compare_spin.png

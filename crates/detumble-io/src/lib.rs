@@ -6,6 +6,7 @@
 //! reason of every input error ([`LoadError`]).
 #![forbid(unsafe_code)]
 
+pub mod atomic;
 pub mod error;
 pub mod inline_chaser;
 pub mod inspect;

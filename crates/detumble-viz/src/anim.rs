@@ -1,11 +1,14 @@
 //! `animation.gif`: the run's scene (see [`crate::scene`]) rasterised with tiny-skia, with the
 //! time, phase, push and spin as text, encoded with the gif crate. At most [`MAX_FRAMES`]
-//! frames, played at real time (or faster, so that a GIF lasts at most ~20 s).
+//! frames, played at real time (or faster, so that a GIF lasts at most ~20 s), with one palette
+//! for the whole animation.
 
 use crate::scene::{P2, Scene};
 use crate::text::Painter;
 use crate::trace::Trace;
 use crate::{VizError, write_bytes};
+use color_quant::NeuQuant;
+use std::collections::HashMap;
 use std::path::Path;
 use tiny_skia::{
     Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform,
@@ -271,19 +274,47 @@ pub fn write_gif(scene: &Scene, tr: &Trace, path: &Path, width: u32) -> Result<(
     let per_frame_s = if n > 1 { span / (n - 1) as f64 } else { 0.1 };
     let speed = (span / 20.0).max(1.0);
     let delay = ((per_frame_s / speed) * 100.0).round().clamp(2.0, 100.0) as u16;
+    // One palette for the whole animation, learned once from a dozen frames spread over the
+    // run: quantising every frame on its own was three quarters of the rendering time, and a
+    // shared palette cannot flicker between frames. The scene has a few flat colours plus their
+    // anti-aliased blends, so a cache maps each distinct colour to its index once.
+    let gif_err = |e: gif::EncodingError| VizError::Draw(format!("gif: {e}"));
+    let samples: Vec<u8> = (0..12usize)
+        .map(|k| k * (n.max(1) - 1) / 11)
+        .map(|i| draw_frame(scene, i, &title, &painter, w, h).map(Pixmap::take))
+        .collect::<Result<Vec<_>, _>>()?
+        .concat();
+    let quant = NeuQuant::new(10, 256, &samples);
+    let mut index: HashMap<[u8; 4], u8> = HashMap::new();
+    let mut indices = vec![0u8; (w * h) as usize];
     let mut bytes = Vec::new();
     {
-        let mut enc = gif::Encoder::new(&mut bytes, w as u16, h as u16, &[])
-            .map_err(|e| VizError::Draw(format!("gif: {e}")))?;
-        enc.set_repeat(gif::Repeat::Infinite)
-            .map_err(|e| VizError::Draw(format!("gif: {e}")))?;
+        let mut enc = gif::Encoder::new(&mut bytes, w as u16, h as u16, &quant.color_map_rgb())
+            .map_err(gif_err)?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(gif_err)?;
         for i in 0..n {
             let pix = draw_frame(scene, i, &title, &painter, w, h)?;
-            let mut rgba = pix.take();
-            let mut frame = gif::Frame::from_rgba_speed(w as u16, h as u16, &mut rgba, 30);
-            frame.delay = if i + 1 == n { 300 } else { delay };
-            enc.write_frame(&frame)
-                .map_err(|e| VizError::Draw(format!("gif: {e}")))?;
+            // Runs of one colour (mostly the white background) skip the hash lookup.
+            let mut last: Option<([u8; 4], u8)> = None;
+            for (dst, px) in indices.iter_mut().zip(pix.data().chunks_exact(4)) {
+                let c = [px[0], px[1], px[2], px[3]];
+                *dst = match last {
+                    Some((lc, li)) if lc == c => li,
+                    _ => {
+                        let k = *index.entry(c).or_insert_with(|| quant.index_of(&c) as u8);
+                        last = Some((c, k));
+                        k
+                    }
+                };
+            }
+            let frame = gif::Frame {
+                width: w as u16,
+                height: h as u16,
+                buffer: std::borrow::Cow::Borrowed(&indices),
+                delay: if i + 1 == n { 300 } else { delay },
+                ..gif::Frame::default()
+            };
+            enc.write_frame(&frame).map_err(gif_err)?;
         }
     }
     write_bytes(path, &bytes)

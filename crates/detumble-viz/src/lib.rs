@@ -40,18 +40,14 @@ pub enum VizError {
     Draw(String),
 }
 
-/// Writes `dst` through `write(tmp)` (a temporary path with the same extension), then renames.
+/// Writes `dst` through `write(tmp)`, atomically ([`detumble_io::atomic`]).
 pub(crate) fn staged(
     dst: &Path,
     write: impl FnOnce(&Path) -> Result<(), VizError>,
 ) -> Result<(), VizError> {
-    let name = dst.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let tmp = dst.with_file_name(format!(".partial-{name}"));
-    if let Err(e) = write(&tmp) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, dst).map_err(|e| VizError::Io(format!("{}: {e}", dst.display())))
+    detumble_io::atomic::write_via_temp(dst, write, |e| {
+        VizError::Io(format!("{}: {e}", dst.display()))
+    })
 }
 
 /// Writes bytes atomically.
@@ -127,40 +123,4 @@ pub fn render_run_with(
     replay::write_html(&tr, scenario, &html)?;
     files.push(html);
     Ok(Rendered { files })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_failed_write_leaves_the_previous_file_and_no_complete_looking_one() {
-        let dir = tempfile::tempdir().unwrap();
-        let dst = dir.path().join("plot.png");
-        std::fs::write(&dst, b"old").unwrap();
-        let r = staged(&dst, |tmp| {
-            std::fs::write(tmp, b"half").unwrap();
-            Err(VizError::Draw("interrupted".into()))
-        });
-        assert!(r.is_err());
-        assert_eq!(std::fs::read(&dst).unwrap(), b"old");
-        // The half-written temporary is cleaned up; it never carried the final name.
-        assert!(!dir.path().join(".partial-plot.png").exists());
-        write_bytes(&dst, b"new").unwrap();
-        assert_eq!(std::fs::read(&dst).unwrap(), b"new");
-        assert!(!dir.path().join(".partial-plot.png").exists());
-    }
-
-    #[test]
-    fn a_new_file_appears_only_complete() {
-        let dir = tempfile::tempdir().unwrap();
-        let dst = dir.path().join("replay.html");
-        staged(&dst, |tmp| {
-            std::fs::write(tmp, b"<html>").unwrap();
-            assert!(!dst.exists(), "visible before it is complete");
-            Ok(())
-        })
-        .unwrap();
-        assert_eq!(std::fs::read(&dst).unwrap(), b"<html>");
-    }
 }

@@ -62,41 +62,20 @@ fn series(tr: &Trace) -> Value {
                 .collect(),
         )
     };
-    let c = |name: &str| tr.series.col(name).map(<[f64]>::to_vec).unwrap_or_default();
-    let d = |name: &str| tr.diag.col(name).map(<[f64]>::to_vec).unwrap_or_default();
-    let (wx, wy, wz) = (
-        c("omega_t_w_x_rad_s"),
-        c("omega_t_w_y_rad_s"),
-        c("omega_t_w_z_rad_s"),
-    );
-    let spin: Vec<f64> = (0..n)
-        .map(|i| (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]).sqrt())
-        .collect();
-    let lam: Vec<f64> = (0..n)
-        .map(|i| {
-            -["x", "y", "z"]
-                .iter()
-                .map(|a| c(&format!("f_c_w_{a}_n"))[i] * c(&format!("n_c_w_{a}"))[i])
-                .sum::<f64>()
-        })
-        .collect();
-    // As in the tip-error plot: after FINISHED the tip backs away on purpose, so the tangential
-    // error is left out (null) from shortly after it, and the panel keeps the DETUMBLE scale.
-    let mut tang = d("tangential_error_m");
-    if let (Some(tf), Some(t_end)) = (tr.event("t_finished_s"), t.last()) {
-        let cut = tf + 0.05 * (t_end - t[0]);
-        let td = d("t_s");
-        for (v, ti) in tang.iter_mut().zip(&td) {
-            if *ti > cut {
+    // As in the tip-error plot, the tangential error is left out (null) past the error window.
+    let mut tang = tr.diag_col("tangential_error_m").to_vec();
+    if let Some(end) = tr.error_window_end() {
+        for (v, ti) in tang.iter_mut().zip(tr.diag_col("t_s")) {
+            if *ti > end {
                 *v = f64::NAN;
             }
         }
     }
     json!({
         "t": pick(t, 1.0),
-        "spin_deg_s": pick(&spin, 180.0 / std::f64::consts::PI),
-        "lambda_n": pick(&lam, 1.0),
-        "f_ref_n": pick(&d("f_ref_n"), 1.0),
+        "spin_deg_s": pick(&tr.spin(), 180.0 / std::f64::consts::PI),
+        "lambda_n": pick(&tr.push_n(), 1.0),
+        "f_ref_n": pick(tr.diag_col("f_ref_n"), 1.0),
         "tangential_mm": pick(&tang, 1e3),
     })
 }

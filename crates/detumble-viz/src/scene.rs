@@ -83,8 +83,6 @@ pub struct Scene {
     pub frames: Vec<Frame>,
     /// View bounds [xmin, xmax, ymin, ymax], m.
     pub bounds: [f64; 4],
-    /// Arrow length per newton, m/N.
-    pub force_scale: f64,
     /// Top view (planar run).
     pub planar: bool,
 }
@@ -213,23 +211,14 @@ fn is_planar(sc: &Scenario, tr: &Trace) -> bool {
         && flat("omega_b_w_y_rad_s")
 }
 
-fn quat(tr: &Trace, prefix: &str, i: usize) -> Result<UnitQuaternion<f64>, VizError> {
-    let c = |a: &str| tr.series.col(&format!("{prefix}_{a}")).map(|v| v[i]);
-    Ok(UnitQuaternion::from_quaternion(Quaternion::new(
-        c("w")?,
-        c("x")?,
-        c("y")?,
-        c("z")?,
-    )))
+fn quat(tr: &Trace, prefix: &str, i: usize) -> UnitQuaternion<f64> {
+    let c = |a: &str| tr.col(&format!("{prefix}_{a}"))[i];
+    UnitQuaternion::from_quaternion(Quaternion::new(c("w"), c("x"), c("y"), c("z")))
 }
 
-fn v3(tr: &Trace, prefix: &str, suffix: &str, i: usize) -> Result<Vector3<f64>, VizError> {
-    let c = |a: &str| {
-        tr.series
-            .col(&format!("{prefix}_{a}{suffix}"))
-            .map(|v| v[i])
-    };
-    Ok(Vector3::new(c("x")?, c("y")?, c("z")?))
+fn v3(tr: &Trace, prefix: &str, suffix: &str, i: usize) -> Vector3<f64> {
+    let [x, y, z] = tr.xyz(prefix, suffix);
+    Vector3::new(x[i], y[i], z[i])
 }
 
 /// Frames of a run, at most `max_frames`, evenly spaced in time.
@@ -271,13 +260,7 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
         pairs.iter().map(|&(a, b)| [pts[a], pts[b]]).collect()
     };
     let axis_len = target_local.iter().map(|v| v.norm()).fold(0.3, f64::max) * 0.9;
-    let lam_col: Vec<f64> = {
-        let f = |i: usize| v3(tr, "f_c_w", "_n", i);
-        let nn = |i: usize| v3(tr, "n_c_w", "", i);
-        (0..rows)
-            .map(|i| Ok(-(f(i)?.dot(&nn(i)?))))
-            .collect::<Result<_, VizError>>()?
-    };
+    let lam_col = tr.push_n();
     let max_lam = lam_col.iter().copied().fold(0.0, f64::max);
     let force_scale = if max_lam > 0.0 { 0.5 / max_lam } else { 0.0 };
     let mut data = ChaserData::new(model);
@@ -288,13 +271,9 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
         idx.push(rows - 1);
     }
     for i in idx {
-        state.r_b_w = v3(tr, "r_b_w", "_m", i)?;
-        state.quat_b_w = quat(tr, "quat_b_w", i)?;
-        state.q = DVector::from_fn(n, |k, _| {
-            tr.series
-                .col(&format!("q_{}_rad", k + 1))
-                .map_or(0.0, |v| v[i])
-        });
+        state.r_b_w = v3(tr, "r_b_w", "_m", i);
+        state.quat_b_w = quat(tr, "quat_b_w", i);
+        state.q = DVector::from_fn(n, |k, _| tr.col(&format!("q_{}_rad", k + 1))[i]);
         kinematics::forward_kinematics(model, &mut data, &state);
         let rb = *state.quat_b_w.to_rotation_matrix().matrix();
         let base_px: Vec<P2> = base_corners
@@ -306,8 +285,8 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
         let mut arm = vec![cam.p(&state.r_b_w)];
         arm.extend((1..=n).map(|k| cam.p(&data.origin_w[k])));
         arm.push(cam.p(&data.tip_pos_w));
-        let rt = v3(tr, "r_t_w", "_m", i)?;
-        let at = *quat(tr, "quat_t_w", i)?.to_rotation_matrix().matrix();
+        let rt = v3(tr, "r_t_w", "_m", i);
+        let at = *quat(tr, "quat_t_w", i).to_rotation_matrix().matrix();
         let target_px: Vec<P2> = target_local.iter().map(|c| cam.p(&(rt + at * c))).collect();
         let target_edges = edges(&target_pairs, &target_px);
         let target = hull(target_px);
@@ -318,14 +297,12 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
             cam.p(&(rt + at * Vector3::z() * axis_len)),
         ];
         let lam = lam_col[i];
-        let contact = (lam > 0.0)
-            .then(|| -> Result<(P2, P2), VizError> {
-                let c = v3(tr, "p_c_w", "_m", i)?;
-                let f = v3(tr, "f_c_w", "_n", i)?;
-                Ok((cam.p(&c), cam.p(&(c + f * force_scale))))
-            })
-            .transpose()?;
-        let w = v3(tr, "omega_t_w", "_rad_s", i)?;
+        let contact = (lam > 0.0).then(|| {
+            let c = v3(tr, "p_c_w", "_m", i);
+            let f = v3(tr, "f_c_w", "_n", i);
+            (cam.p(&c), cam.p(&(c + f * force_scale)))
+        });
+        let w = v3(tr, "omega_t_w", "_rad_s", i);
         out.push(Frame {
             t: tr.t()[i],
             phase: tr.series.phase.get(i).cloned().unwrap_or_default(),
@@ -366,7 +343,6 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
     Ok(Scene {
         frames: out,
         bounds: [b[0] - pad, b[1] + pad, b[2] - pad, b[3] + pad],
-        force_scale,
         planar,
     })
 }

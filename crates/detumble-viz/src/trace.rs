@@ -149,7 +149,52 @@ impl Trace {
 
     /// Time column.
     pub fn t(&self) -> &[f64] {
-        self.series.cols.get("t_s").map_or(&[], Vec::as_slice)
+        self.col("t_s")
+    }
+
+    /// A `timeseries.csv` column. [`Trace::read`] checked the whole contract, so a contract name
+    /// is always there; any other name gives an empty slice.
+    pub fn col(&self, name: &str) -> &[f64] {
+        self.series.cols.get(name).map_or(&[], Vec::as_slice)
+    }
+
+    /// A `diagnostics.csv` column (checked by [`Trace::read`] as well; telemetry columns are
+    /// NaN where the controller has none).
+    pub fn diag_col(&self, name: &str) -> &[f64] {
+        self.diag.cols.get(name).map_or(&[], Vec::as_slice)
+    }
+
+    /// The three columns `{prefix}_{x,y,z}{suffix}` (e.g. `omega_t_w`, `_rad_s`).
+    pub fn xyz(&self, prefix: &str, suffix: &str) -> [&[f64]; 3] {
+        ["x", "y", "z"].map(|a| self.col(&format!("{prefix}_{a}{suffix}")))
+    }
+
+    /// Contact push per row, N: λ = -f_c · n (the logged force acts on the target and points
+    /// into it, against the outward normal).
+    pub fn push_n(&self) -> Vec<f64> {
+        let f = self.xyz("f_c_w", "_n");
+        let n = self.xyz("n_c_w", "");
+        (0..self.series.rows)
+            .map(|i| -(0..3).map(|k| f[k][i] * n[k][i]).sum::<f64>())
+            .collect()
+    }
+
+    /// Where tip-error pictures end: shortly (5 % of the run) after FINISHED, because after it
+    /// the tip backs away on purpose and its growing error would flatten the DETUMBLE part.
+    /// `None` when the run never finished.
+    pub fn error_window_end(&self) -> Option<f64> {
+        let t = self.t();
+        let (t0, t1) = (*t.first()?, *t.last()?);
+        self.event("t_finished_s")
+            .map(|tf| t1.min(tf + 0.05 * (t1 - t0)))
+    }
+
+    /// Target |ω| per row, rad/s.
+    pub fn spin(&self) -> Vec<f64> {
+        let w = self.xyz("omega_t_w", "_rad_s");
+        (0..self.series.rows)
+            .map(|i| (0..3).map(|k| w[k][i] * w[k][i]).sum::<f64>().sqrt())
+            .collect()
     }
 
     /// Scenario and controller names for titles.

@@ -48,7 +48,10 @@ fn gif_frames(path: &Path) -> (usize, Vec<u8>, Vec<u8>, u16) {
 fn no_partial_files(dir: &Path) {
     for e in std::fs::read_dir(dir).unwrap().flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
-        assert!(!name.starts_with(".partial-"), "left behind: {name}");
+        assert!(
+            !name.starts_with(detumble_io::atomic::TEMP_PREFIX),
+            "left behind: {name}"
+        );
         if e.path().is_dir() {
             no_partial_files(&e.path());
         }

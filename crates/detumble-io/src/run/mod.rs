@@ -60,14 +60,17 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
     }
 }
 
-/// Writes `text` to `path` atomically (temporary name, then rename).
+/// Writes `text` to `path` atomically ([`crate::atomic`]).
 pub fn write_atomic(path: &Path, text: &str) -> Result<(), OutputError> {
-    let tmp = path.with_extension("partial");
-    std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+    crate::atomic::write_via_temp(
+        path,
+        |tmp| std::fs::write(tmp, text).map_err(io_err(tmp)),
+        io_err(path),
+    )
 }
 
-/// A buffered file written under `name.partial` and renamed by [`Staged::commit`].
+/// A buffered file written under [`crate::atomic::temp_path`] and renamed by
+/// [`Staged::commit`] (a streaming writer, so it cannot take `write_via_temp`'s closure).
 struct Staged {
     tmp: PathBuf,
     dst: PathBuf,
@@ -77,7 +80,7 @@ struct Staged {
 impl Staged {
     fn create(dir: &Path, name: &str) -> Result<Self, OutputError> {
         let dst = dir.join(name);
-        let tmp = dir.join(format!("{name}.partial"));
+        let tmp = crate::atomic::temp_path(&dst);
         let f = File::create(&tmp).map_err(io_err(&tmp))?;
         Ok(Self {
             tmp,

@@ -15,11 +15,11 @@ use crate::trace::Trace;
 use std::path::{Path, PathBuf};
 
 fn col(tr: &Trace, name: &str) -> Vec<f64> {
-    tr.series.col(name).map(<[f64]>::to_vec).unwrap_or_default()
+    tr.col(name).to_vec()
 }
 
 fn dcol(tr: &Trace, name: &str) -> Vec<f64> {
-    tr.diag.col(name).map(<[f64]>::to_vec).unwrap_or_default()
+    tr.diag_col(name).to_vec()
 }
 
 fn line(label: &str, x: &[f64], y: Vec<f64>) -> Line {
@@ -34,7 +34,7 @@ fn line(label: &str, x: &[f64], y: Vec<f64>) -> Line {
 pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
     std::fs::create_dir_all(dir).map_err(|e| VizError::Io(format!("{}: {e}", dir.display())))?;
     let t = tr.t().to_vec();
-    let td = tr.diag.col("t_s").map(<[f64]>::to_vec).unwrap_or_default();
+    let td = dcol(tr, "t_s");
     let x = (
         t.first().copied().unwrap_or(0.0),
         t.last().copied().unwrap_or(1.0).max(1e-9),
@@ -56,14 +56,7 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
         events: events.clone(),
     };
     // Spin.
-    let (wx, wy, wz) = (
-        col(tr, "omega_t_w_x_rad_s"),
-        col(tr, "omega_t_w_y_rad_s"),
-        col(tr, "omega_t_w_z_rad_s"),
-    );
-    let wn: Vec<f64> = (0..t.len())
-        .map(|i| (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]).sqrt())
-        .collect();
+    let [wx, wy, wz] = tr.xyz("omega_t_w", "_rad_s").map(<[f64]>::to_vec);
     files.extend(save(
         dir,
         "spin",
@@ -71,7 +64,7 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
             "target angular velocity",
             "angular velocity (rad/s)",
             vec![
-                line("|ω_t|", &t, wn),
+                line("|ω_t|", &t, tr.spin()),
                 line("ω_t x", &t, wx),
                 line("ω_t y", &t, wy),
                 line("ω_t z", &t, wz),
@@ -80,19 +73,7 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
         )],
         x,
     )?);
-    // Contact force: λ = -f_t · n (force on the target points into it).
-    let f: Vec<[f64; 3]> = (0..t.len())
-        .map(|i| ["x", "y", "z"].map(|a| col(tr, &format!("f_c_w_{a}_n"))[i]))
-        .collect();
-    let nrm: Vec<[f64; 3]> = (0..t.len())
-        .map(|i| ["x", "y", "z"].map(|a| col(tr, &format!("n_c_w_{a}"))[i]))
-        .collect();
-    let lam: Vec<f64> = f
-        .iter()
-        .zip(&nrm)
-        .map(|(f, n)| -(f[0] * n[0] + f[1] * n[1] + f[2] * n[2]))
-        .collect();
-    let mut force = vec![line("λ (contact push)", &t, lam)];
+    let mut force = vec![line("λ (contact push)", &t, tr.push_n())];
     let fref = dcol(tr, "f_ref_n");
     if fref.iter().any(|v| v.is_finite()) {
         force.push(line("F_ref (push reference)", &td, fref));
@@ -109,10 +90,7 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
         // After FINISHED the tip backs away on purpose and the errors grow without meaning;
         // plotting them would squash the DETUMBLE phase to a flat line, so the window ends
         // shortly after FINISHED.
-        let x_err = match tr.event("t_finished_s") {
-            Some(tf) => (x.0, x.1.min(tf + 0.05 * (x.1 - x.0))),
-            None => x,
-        };
+        let x_err = tr.error_window_end().map_or(x, |end| (x.0, end));
         let td: Vec<f64> = td.iter().copied().take_while(|v| *v <= x_err.1).collect();
         let keep = td.len();
         let mm = |v: Vec<f64>| {
@@ -167,14 +145,8 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
         x,
     )?);
     // Base drift: position from the start and attitude angle from the start.
-    let r: Vec<Vec<f64>> = ["x", "y", "z"]
-        .iter()
-        .map(|a| col(tr, &format!("r_b_w_{a}_m")))
-        .collect();
-    let q: Vec<Vec<f64>> = ["w", "x", "y", "z"]
-        .iter()
-        .map(|a| col(tr, &format!("quat_b_w_{a}")))
-        .collect();
+    let r = tr.xyz("r_b_w", "_m");
+    let q = ["w", "x", "y", "z"].map(|a| tr.col(&format!("quat_b_w_{a}")));
     let drift = |k: usize| r[k].iter().map(|v| (v - r[k][0]) * 1e3).collect::<Vec<_>>();
     let angle: Vec<f64> = (0..t.len())
         .map(|i| {
@@ -208,18 +180,9 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
     )?);
     // Conservation: momentum drift and energy balance, relative.
     let s = &tr.summary;
-    let p0: Vec<f64> = ["x", "y", "z"]
-        .iter()
-        .map(|a| col(tr, &format!("P_w_{a}_n_s"))[0])
-        .collect();
-    let l: Vec<Vec<f64>> = ["x", "y", "z"]
-        .iter()
-        .map(|a| col(tr, &format!("L_w_{a}_n_m_s")))
-        .collect();
-    let pc: Vec<Vec<f64>> = ["x", "y", "z"]
-        .iter()
-        .map(|a| col(tr, &format!("P_w_{a}_n_s")))
-        .collect();
+    let pc = tr.xyz("P_w", "_n_s");
+    let l = tr.xyz("L_w", "_n_m_s");
+    let p0 = [pc[0][0], pc[1][0], pc[2][0]];
     let impulse = s["contact_impulse_n_s"].as_f64().unwrap_or(0.0);
     let p_scale = (p0.iter().map(|v| v * v).sum::<f64>().sqrt())
         .max(impulse)
@@ -285,10 +248,7 @@ pub fn compare_spin(runs: &[Trace], dir: &Path) -> Result<Vec<PathBuf>, VizError
     let mut scenario = String::new();
     for tr in runs {
         let t = tr.t().to_vec();
-        let w: Vec<Vec<f64>> = ["x", "y", "z"]
-            .iter()
-            .map(|a| col(tr, &format!("omega_t_w_{a}_rad_s")))
-            .collect();
+        let w = tr.xyz("omega_t_w", "_rad_s");
         let w0 = [w[0][0], w[1][0], w[2][0]];
         let n0 = (w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2])
             .sqrt()
