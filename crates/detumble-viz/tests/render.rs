@@ -77,10 +77,7 @@ fn planar_demo_renders_plots_gif_and_replay_within_budget() {
         assert_eq!((w, h), (1200, 800), "{name}");
         assert!(colours > 20, "{name}.png looks blank ({colours} colours)");
         let svg = std::fs::read_to_string(out.join("plots").join(format!("{name}.svg"))).unwrap();
-        assert!(
-            svg.starts_with("<svg") || svg.contains("<svg"),
-            "{name}.svg"
-        );
+        assert!(svg.contains("<svg"), "{name}.svg");
         assert!(
             svg.contains("planar_detumble / hybrid"),
             "{name}.svg has no title"
