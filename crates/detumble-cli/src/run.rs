@@ -6,10 +6,9 @@
 
 use crate::Failure;
 use detumble_io::LoadError;
-use detumble_io::run::{CompareRow, RunResult};
+use detumble_io::run::{CompareRow, Outcome, RunResult};
 use detumble_io::scenario::{ControllerKind, Scenario, load_scenario};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// The demo's inputs, built in so `detumble demo` works from any directory.
@@ -66,16 +65,12 @@ fn run_one(
     quiet: bool,
 ) -> Result<RunResult, Failure> {
     // A controller the scenario cannot support is bad input (exit 2), found before any output.
-    if let Err(e) = detumble_io::run::controller_for(sc, kind) {
-        return Err(Failure::Input(LoadError::Field {
-            file: sc.name.clone(),
-            field: "controller".into(),
-            reason: e.to_string(),
-        }));
-    }
+    let built = sc.build_controller(kind)?;
     let pb = bar(quiet, kind.name());
-    let r = detumble_io::run::run(sc, kind, out, |f| pb.set_position((f * 900.0) as u64))
-        .map_err(other)?;
+    let r = detumble_io::run::run_with(sc, built.controller, built.params.as_ref(), out, |f| {
+        pb.set_position((f * 900.0) as u64)
+    })
+    .map_err(other)?;
     // Pictures: plots, animation, replay (from the files just written).
     pb.set_message("pictures");
     let pictures = detumble_viz::render_run(out, sc);
@@ -84,57 +79,46 @@ fn run_one(
     Ok(r)
 }
 
-fn text(v: &Value) -> String {
-    match v {
-        Value::String(s) => s.clone(),
-        Value::Null => "-".into(),
-        other => other.to_string(),
-    }
-}
-
 fn print_summary(r: &RunResult) {
     let s = &r.summary;
-    let f = |k: &str| s[k].as_f64();
     let secs = |x: Option<f64>| x.map_or("-".into(), |t| format!("{t:.3} s"));
     let rows = [
-        ("scenario", text(&s["scenario"])),
-        ("controller", text(&s["controller"])),
-        ("outcome", text(&s["outcome"])),
-        ("abort reason", text(&s["abort_reason"])),
-        ("touch-down", secs(f("t_touchdown_s"))),
-        ("finished", secs(f("t_finished_s"))),
+        ("scenario", s.scenario.clone()),
+        ("controller", s.controller.clone()),
+        ("outcome", s.outcome.name().to_string()),
+        (
+            "abort reason",
+            s.abort_reason.clone().unwrap_or_else(|| "-".into()),
+        ),
+        ("touch-down", secs(s.t_touchdown_s)),
+        ("finished", secs(s.t_finished_s)),
         (
             "spin ratio",
-            format!("{:.4}", f("spin_ratio").unwrap_or(f64::NAN)),
+            s.spin_ratio.map_or("-".into(), |x| format!("{x:.4}")),
         ),
-        (
-            "peak force",
-            format!("{:.3} N", f("peak_contact_force_n").unwrap_or(0.0)),
-        ),
-        (
-            "impulse",
-            format!("{:.4} N s", f("contact_impulse_n_s").unwrap_or(0.0)),
-        ),
-        ("contact losses", s["contact_losses"].to_string()),
+        ("peak force", format!("{:.3} N", s.peak_contact_force_n)),
+        ("impulse", format!("{:.4} N s", s.contact_impulse_n_s)),
+        ("contact losses", s.contact_losses.to_string()),
         (
             "max tangential err",
-            f("max_tangential_error_m").map_or("-".into(), |y| format!("{:.3} mm", y * 1e3)),
+            s.max_tangential_error_m
+                .map_or("-".into(), |y| format!("{:.3} mm", y * 1e3)),
         ),
         (
             "momentum drift",
             format!(
                 "P {:.1e}, L {:.1e} (relative)",
-                s["momentum_drift"]["P_rel"].as_f64().unwrap_or(0.0),
-                s["momentum_drift"]["L_rel"].as_f64().unwrap_or(0.0)
+                s.momentum_drift.p_rel, s.momentum_drift.l_rel
             ),
         ),
         (
             "energy balance",
-            format!("{:.1e} (relative)", f("energy_balance_rel").unwrap_or(0.0)),
+            format!("{:.1e} (relative)", s.energy_balance_rel),
         ),
         (
             "real-time factor",
-            format!("{:.0}x", f("real_time_factor").unwrap_or(0.0)),
+            s.real_time_factor
+                .map_or("-".into(), |x| format!("{x:.0}x")),
         ),
         ("outputs", r.out_dir.display().to_string()),
     ];
@@ -146,7 +130,7 @@ fn print_summary(r: &RunResult) {
 }
 
 fn stop_on_divergence(r: &RunResult) -> Result<(), Failure> {
-    match r.summary["abort_reason"].as_str() {
+    match r.summary.abort_reason.as_deref() {
         Some(reason) if reason.starts_with("simulation stopped") => Err(other(anyhow::anyhow!(
             "{reason}; outputs kept in {}",
             r.out_dir.display()
@@ -202,11 +186,11 @@ pub(crate) fn demo(scenario: Option<&Path>, out: &Path, quiet: bool) -> Result<(
         print_summary(&r);
     }
     stop_on_divergence(&r)?;
-    match r.summary["outcome"].as_str() {
-        Some("finished") => Ok(()),
-        other_outcome => Err(other(anyhow::anyhow!(
+    match r.summary.outcome {
+        Outcome::Finished => Ok(()),
+        o => Err(other(anyhow::anyhow!(
             "demo did not finish (outcome {}); see {}",
-            other_outcome.unwrap_or("?"),
+            o.name(),
             out.join("summary.json").display()
         ))),
     }

@@ -49,7 +49,17 @@ pub enum ModelError {
         /// Field name.
         field: String,
     },
-    /// The requested tip body does not exist.
-    #[error("tip: no body with index {0}")]
-    UnknownTipBody(usize),
+    /// A value out of its range.
+    #[error("{element}: field '{field}' {reason}")]
+    Invalid {
+        /// Element (`target 'x'`).
+        element: String,
+        /// Field name.
+        field: String,
+        /// Why, e.g. `must be > 0 (got -0.1)`.
+        reason: String,
+    },
+    /// The tip names a link that is not a body of the model.
+    #[error("tip: no link named '{0}' (the base or a joint's child link)")]
+    UnknownTipLink(String),
 }

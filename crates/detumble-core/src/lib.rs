@@ -6,7 +6,8 @@
 //! Jacobians `J_b`, `J_m`, the generalized Jacobian `J*`, generalized inertia `H*`, `c*`,
 //! forward dynamics, momentum and kinetic energy.
 //!
-//! This crate owns the physics only: no files, no printing, no serde. The model
+//! This crate owns the physics only: no files, no printing; serde derives on the controller
+//! settings only with the `serde` feature. The model
 //! ([`ChaserModel`], immutable) is separate from the workspace ([`ChaserData`], every buffer one
 //! evaluation needs, sized once), as Pinocchio's `Model`/`Data` and MuJoCo's `mjModel`/`mjData`.
 //! Every function that runs inside a simulation step takes `(&ChaserModel, &mut ChaserData)`
@@ -22,8 +23,10 @@ pub mod contact;
 pub mod control;
 pub mod data;
 pub mod error;
+#[doc(hidden)]
 pub mod integrate;
-pub mod linalg;
+pub(crate) mod linalg;
+#[doc(hidden)]
 pub mod math;
 pub mod model;
 pub mod sim;
@@ -32,5 +35,5 @@ pub mod target;
 
 pub use data::ChaserData;
 pub use error::ModelError;
-pub use model::{BodyInertia, ChaserModel, JointKind, JointSpec, ModelBuilder, TipSpec};
+pub use model::{BodyInertia, ChaserModel, JointKind, JointSpec, ModelBuilder, Tip, TipSpec};
 pub use state::{ChaserLoads, ChaserState};

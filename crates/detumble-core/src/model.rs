@@ -132,12 +132,25 @@ pub struct JointSpec {
     pub body: BodyInertia,
 }
 
-/// The end-tip frame: a frame rigidly attached to one body.
+/// The end-tip frame as the builder takes it: a frame rigidly attached to a named link.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TipSpec {
-    /// Name of the link that marks the tip.
+    /// Name of the tip frame (the URDF link that marks it).
     pub name: String,
-    /// Index of the body carrying it (0 = base).
+    /// The body it is attached to: the base's name or a joint's `body_name`.
+    pub link: String,
+    /// Orientation of the tip frame in that body's frame.
+    pub rot: Matrix3<f64>,
+    /// Position of the tip point in that body's frame, m.
+    pub pos: Vector3<f64>,
+}
+
+/// The end-tip frame of a built model, with its body resolved to an index.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tip {
+    /// Name of the tip frame.
+    pub name: String,
+    /// Index of the body carrying it (0 = base; joint `j` moves body `j + 1`).
     pub body: usize,
     /// Orientation of the tip frame in that body's frame.
     pub rot: Matrix3<f64>,
@@ -157,7 +170,7 @@ pub struct ChaserModel {
     /// Moving joints, base outwards.
     pub joints: Vec<JointSpec>,
     /// End tip, if one was named.
-    pub tip: Option<TipSpec>,
+    pub tip: Option<Tip>,
     /// Sum of all body masses, kg.
     pub total_mass: f64,
     /// Per joint, precomputed by the builder: `P`, `P [a×]`, `P [a×]²` with `P` = `parent_rot`,
@@ -264,11 +277,32 @@ impl ModelBuilder {
             j.axis /= len;
             j.body.validate(&j.body_name)?;
         }
-        if let Some(t) = &self.tip {
-            if t.body > self.joints.len() {
-                return Err(ModelError::UnknownTipBody(t.body));
+        let tip = match self.tip {
+            None => None,
+            Some(t) => {
+                let body = if t.link == self.base_name {
+                    Some(0)
+                } else {
+                    self.joints
+                        .iter()
+                        .position(|j| j.body_name == t.link)
+                        .map(|k| k + 1)
+                };
+                let body = body.ok_or_else(|| ModelError::UnknownTipLink(t.link.clone()))?;
+                if !t.rot.iter().chain(t.pos.iter()).all(|x| x.is_finite()) {
+                    return Err(ModelError::NonFinite {
+                        element: format!("tip '{}'", t.name),
+                        field: "origin".into(),
+                    });
+                }
+                Some(Tip {
+                    name: t.name,
+                    body,
+                    rot: t.rot,
+                    pos: t.pos,
+                })
             }
-        }
+        };
         let total_mass = self.base.mass + self.joints.iter().map(|j| j.body.mass).sum::<f64>();
         let frames = self
             .joints
@@ -284,7 +318,7 @@ impl ModelBuilder {
             base_name: self.base_name,
             base: self.base,
             joints: self.joints,
-            tip: self.tip,
+            tip,
             total_mass,
         })
     }

@@ -48,25 +48,39 @@ impl TargetModel {
             },
         )
         .build()?;
+        let invalid = |field: &str, reason: String| ModelError::Invalid {
+            element: format!("target '{name}'"),
+            field: field.into(),
+            reason,
+        };
         let geometry = match geometry {
             Geometry::Box { half } => {
                 if !half.iter().all(|h| h.is_finite() && *h > 0.0) {
-                    return Err(ModelError::NonFinite {
-                        element: format!("target '{name}'"),
-                        field: "half_extents (must be > 0)".into(),
-                    });
+                    return Err(invalid(
+                        "half_extents",
+                        format!(
+                            "must be > 0 and finite (got [{}, {}, {}])",
+                            half.x, half.y, half.z
+                        ),
+                    ));
                 }
                 Geometry::Box { half }
             }
             Geometry::Polytope { faces } => {
                 let mut out = Vec::with_capacity(faces.len());
-                for (n, d) in faces {
+                for (k, (n, d)) in faces.into_iter().enumerate() {
                     let len = n.norm();
-                    if !(len > 1e-12 && d.is_finite()) {
-                        return Err(ModelError::NonFinite {
-                            element: format!("target '{name}'"),
-                            field: "faces".into(),
-                        });
+                    if !(n.iter().all(|x| x.is_finite()) && d.is_finite()) {
+                        return Err(invalid(
+                            "faces",
+                            format!("face {k}: must be finite numbers"),
+                        ));
+                    }
+                    if len <= 1e-12 {
+                        return Err(invalid(
+                            "faces",
+                            format!("face {k}: the normal must be a non-zero vector"),
+                        ));
                     }
                     out.push((n / len, d / len));
                 }

@@ -244,7 +244,7 @@ fn free_body_fast_path_matches_general_solve() {
     let model = detumble_core::ModelBuilder::new("box", "box", body)
         .tip(detumble_core::TipSpec {
             name: "pt".into(),
-            body: 0,
+            link: "box".into(),
             rot: nalgebra::Matrix3::identity(),
             pos: Vector3::new(-0.5, 0.3, 0.1),
         })

@@ -35,39 +35,32 @@ fn no_alloc_in_step_loop() {
     assert!(probe.count_total >= 1);
 }
 
-/// The world loop with the hybrid controller (update, observe, step) allocates nothing, through
-/// approach, touch-down and detumbling (the planar scenario, 6 s).
+/// The closed loop with the hybrid controller (measure, update, observers, step, observe)
+/// allocates nothing, through approach, touch-down and detumbling (the planar scenario, 6 s).
 #[test]
 fn no_alloc_in_world_loop_with_hybrid_controller() {
-    use detumble_core::control::tuning::ImpedanceDerivation;
-    use detumble_core::control::{Controller, HybridConfig, HybridController, Measurement, Phase};
-    use detumble_core::sim::{self, WorldData};
-    use nalgebra::{Matrix3, Vector3};
-    let (model, mut s) = common::planar_world(20.0, 0.0, 5.0);
-    let imp = ImpedanceDerivation::from_restitution(5.0, 0.1, 3.0, 1e4, 20.0, false).unwrap();
-    let cfg = HybridConfig::section6(
-        Vector3::new(-0.5, 0.3, 0.0),
-        Vector3::new(-1.0, 0.0, 0.0),
-        imp,
-        150.0,
-        Matrix3::from_diagonal(&Vector3::new(12.5, 17.0, 20.5)),
-        1e-3,
-    );
-    let mut c = HybridController::new(&model.chaser, cfg).unwrap();
-    let mut d = WorldData::new(&model, &s);
-    let mut tau = DVector::zeros(3);
-    let mut o = sim::observe(&model, &mut d, &s);
+    use detumble_core::control::config::{TaskConfig, TaskMode};
+    use detumble_core::control::{ControllerConfig, ControllerKind, Phase, build_controller};
+    use detumble_core::sim::{Sample, SimSettings, Simulation};
+    use std::ops::ControlFlow;
+    let (model, s) = common::planar_world(20.0, 0.0, 5.0);
+    let task = TaskConfig {
+        mode: TaskMode::Planar,
+        contact_point_t_m: [-0.5, 0.3, 0.0],
+        normal_t: [-1.0, 0.0, 0.0],
+        approach_axis_e: [1.0, 0.0, 0.0],
+    };
+    let cfg = ControllerConfig::with_task(ControllerKind::Hybrid, task);
+    let built = build_controller(&cfg, &model, &s, 1e-3).unwrap();
+    let mut sim = Simulation::new(model, s, built.controller, SimSettings::new(1e-3, 6.0)).unwrap();
     let mut detumbled = false;
+    let mut watch = |x: &Sample<'_>| {
+        detumbled |= x.phase == Phase::Detumble;
+        ControlFlow::Continue(())
+    };
     let info = allocation_counter::measure(|| {
         for _ in 0..6000 {
-            let m = Measurement {
-                state: &s,
-                contact_force_w: o.contact.force_on_tip_w,
-            };
-            c.update(&m, &mut tau);
-            detumbled |= c.phase() == Phase::Detumble;
-            sim::step_observed(&model, &mut d, &mut s, &tau, 1e-3).unwrap();
-            o = sim::observe(&model, &mut d, &s);
+            assert!(sim.advance(&mut [&mut watch]).unwrap().is_continue());
         }
     });
     assert!(detumbled, "the loop must reach DETUMBLE");

@@ -7,15 +7,20 @@ mod common;
 use common::*;
 use detumble_core::algo::{kinematics, momentum};
 use detumble_core::contact::ContactLaw;
-use detumble_core::control::{Controller, JointHold, Measurement, NoControl};
+use detumble_core::control::{
+    Command, Controller, JointHold, Measurement, NoControl, Phase, Status,
+};
 use detumble_core::integrate::{ChaserRk4, rk4_step};
-use detumble_core::sim::{self, Accumulators, WorldData, WorldState};
+use detumble_core::sim::{
+    self, Accumulators, Sample, SimSettings, Simulation, Stop, WorldData, WorldState,
+};
 use detumble_core::target::{Geometry, TargetModel};
 use detumble_core::{
     BodyInertia, ChaserData, ChaserLoads, ChaserModel, ChaserState, ModelBuilder, TipSpec,
 };
 use nalgebra::{DVector, Matrix3, Vector3};
 use proptest::prelude::*;
+use std::ops::ControlFlow;
 
 fn free_body(d: [f64; 3]) -> ChaserModel {
     TargetModel::new(
@@ -134,7 +139,7 @@ fn restitution_with(law: ContactLaw) -> f64 {
     let chaser = ModelBuilder::new("ball", "ball", tipper)
         .tip(TipSpec {
             name: "tip".into(),
-            body: 0,
+            link: "ball".into(),
             rot: Matrix3::identity(),
             pos: Vector3::zeros(),
         })
@@ -161,7 +166,7 @@ fn restitution_with(law: ContactLaw) -> f64 {
         acc: Accumulators::default(),
     };
     let mut d = WorldData::new(&model, &s);
-    let tau = DVector::zeros(0);
+    let tau = torques(DVector::zeros(0));
     let v_in = 0.1;
     for _ in 0..2000 {
         sim::step(&model, &mut d, &mut s, &tau, 5e-5).unwrap();
@@ -225,7 +230,7 @@ proptest! {
         s.target.v_b_w = Vector3::new(-(0.05 + rate.abs() * 0.02) * angle.cos(), 0.05 * angle.sin(), 0.0);
         s.target.r_b_w.x -= 0.02;
         let mut d = WorldData::new(&model, &s);
-        let tau = DVector::zeros(3);
+        let tau = torques(DVector::zeros(3));
         for _ in 0..300 {
             sim::step(&model, &mut d, &mut s, &tau, 1e-3).unwrap();
             let o = sim::observe(&model, &mut d, &s);
@@ -246,34 +251,27 @@ struct Balance {
 }
 
 fn run_passive(
-    controller: &mut dyn Controller,
+    controller: Box<dyn Controller>,
     damping: f64,
     mu: f64,
     seconds: f64,
 ) -> (Balance, WorldState) {
-    let (model, mut s) = planar_world(damping, mu, 5.0);
-    let mut d = WorldData::new(&model, &s);
-    let o0 = sim::observe(&model, &mut d, &s);
-    let mut tau = DVector::zeros(3);
+    let (model, s) = planar_world(damping, mu, 5.0);
+    let mut sim = Simulation::new(model, s, controller, SimSettings::new(1e-3, seconds)).unwrap();
+    let o0 = *sim.observation();
     let (mut dp, mut dl, mut de, mut ft) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    for _ in 0..(seconds / 1e-3).round() as usize {
-        let f = d.contact.force_on_tip_w;
-        controller.update(
-            &Measurement {
-                state: &s,
-                contact_force_w: f,
-            },
-            &mut tau,
-        );
-        sim::step(&model, &mut d, &mut s, &tau, 1e-3).unwrap();
-        let o = sim::observe(&model, &mut d, &s);
+    let mut balance = |x: &Sample<'_>| {
+        let (o, s) = (x.obs, x.state);
         dp = dp.max((o.p_w - o0.p_w).norm());
         dl = dl.max((o.l_w - o0.l_w).norm() / o0.l_w.norm());
         let resid = o.kinetic_energy - o0.kinetic_energy - s.acc.w_act - s.acc.w_contact;
         de = de.max(resid.abs() / o0.kinetic_energy.max(s.acc.w_act.abs()));
         let c = &o.contact;
         ft = ft.max((c.force_on_tip_w - c.prox.normal_w * c.lambda).norm());
-    }
+        ControlFlow::Continue(())
+    };
+    assert_eq!(sim.run(&mut [&mut balance]), Stop::Completed);
+    let s = sim.state().clone();
     let impulse = s.acc.impulse;
     assert!(impulse > 0.0, "the run must include an impact");
     (
@@ -290,15 +288,16 @@ fn run_passive(
 
 #[test]
 fn passive_impact_conserves_momentum_and_balances_energy() {
-    let mut none = NoControl;
-    let mut hold = JointHold {
-        q0: planar_world(20.0, 0.0, 5.0).1.chaser.q,
-        kp: DVector::from_element(3, 200.0),
-        kd: DVector::from_element(3, 60.0),
+    let hold = || {
+        Box::new(JointHold {
+            q0: planar_world(20.0, 0.0, 5.0).1.chaser.q,
+            kp: DVector::from_element(3, 200.0),
+            kd: DVector::from_element(3, 60.0),
+        }) as Box<dyn Controller>
     };
     for (name, c) in [
-        ("none", &mut none as &mut dyn Controller),
-        ("joint_hold", &mut hold),
+        ("none", Box::new(NoControl) as Box<dyn Controller>),
+        ("joint_hold", hold()),
     ] {
         let (b, _) = run_passive(c, 20.0, 0.0, 4.0);
         eprintln!(
@@ -325,14 +324,14 @@ fn passive_impact_conserves_momentum_and_balances_energy() {
 fn friction_mu_zero_adds_nothing_and_friction_conserves_momentum() {
     // μ = 0: the contact force is exactly λ n at every step (bit for bit), so the frictionless
     // case is the friction code with μ = 0 and nothing else.
-    let (a, sa) = run_passive(&mut NoControl, 20.0, 0.0, 4.0);
+    let (a, sa) = run_passive(Box::new(NoControl), 20.0, 0.0, 4.0);
     assert_eq!(
         a.max_tangential_force.to_bits(),
         0.0f64.to_bits(),
         "tangential force {:e}",
         a.max_tangential_force
     );
-    let (b, sb) = run_passive(&mut NoControl, 20.0, 0.3, 4.0);
+    let (b, sb) = run_passive(Box::new(NoControl), 20.0, 0.3, 4.0);
     // The face slides under the tip, so friction acts and changes the outcome.
     assert!(
         b.max_tangential_force > 0.1,
@@ -356,7 +355,7 @@ fn friction_mu_zero_adds_nothing_and_friction_conserves_momentum() {
 #[test]
 fn passive_impact_with_zero_damping_keeps_total_energy() {
     // τ = 0, c_c = 0: T + ½ k δ² is conserved; the balance then says W_c = -Δ(½ k δ²).
-    let (b, s) = run_passive(&mut NoControl, 0.0, 0.0, 4.0);
+    let (b, s) = run_passive(Box::new(NoControl), 0.0, 0.0, 4.0);
     assert!(b.energy_rel < 1e-4, "{:e}", b.energy_rel);
     assert!(s.acc.w_act == 0.0);
 }
@@ -382,7 +381,7 @@ fn integrator_order_rk4() {
     let run = |dt: f64| {
         let mut s = init.clone();
         let mut d = WorldData::new(&model, &s);
-        let tau = DVector::from_element(4, 0.5);
+        let tau = torques(DVector::from_element(4, 0.5));
         for _ in 0..(2.0 / dt).round() as usize {
             sim::step(&model, &mut d, &mut s, &tau, dt).unwrap();
         }
@@ -408,22 +407,42 @@ fn integrator_order_rk4() {
     );
 }
 
-/// `step_observed` reuses the observation's kinematics for the first RK4 stage; it must give
-/// the same bits as `step`, through contact and with torques.
+/// The simulation reuses each observation's kinematics for the next step's first RK4 stage and
+/// samples the controller at its period; it must give the same bits as a plain loop of `step`
+/// with the same held command, through contact and with torques.
 #[test]
-fn step_observed_is_bit_identical_to_step() {
+fn simulation_matches_a_plain_step_loop_bit_for_bit() {
+    #[derive(Debug)]
+    struct Fixed;
+    impl Controller for Fixed {
+        fn name(&self) -> &str {
+            "fixed"
+        }
+        fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Status {
+            // Depends on the measurement, so a wrong sampling instant would show.
+            cmd.tau[2] = 0.01 + 1e-3 * m.chaser.q[0];
+            Status::running(Phase::Custom("FIXED"))
+        }
+    }
     let (model, s0) = common::planar_world(20.0, 0.2, 5.0);
-    let tau = nalgebra::DVector::from_vec(vec![0.0, 0.0, 0.01]);
-    let (mut a, mut b) = (s0.clone(), s0.clone());
+    let mut a = s0.clone();
     let mut da = WorldData::new(&model, &a);
-    let mut db = WorldData::new(&model, &b);
+    let mut cmd = torques(DVector::zeros(3));
+    let settings = SimSettings {
+        control_every: 3,
+        ..SimSettings::new(1e-3, 3.0)
+    };
+    let mut sim = Simulation::new(model.clone(), s0, Box::new(Fixed), settings).unwrap();
     let mut touched = false;
-    for _ in 0..3000 {
-        sim::step(&model, &mut da, &mut a, &tau, 1e-3).unwrap();
-        let o = sim::observe(&model, &mut db, &b);
-        touched |= o.contact.lambda > 0.0;
-        sim::step_observed(&model, &mut db, &mut b, &tau, 1e-3).unwrap();
-        assert_eq!(a, b);
+    for k in 0..3000 {
+        if k % 3 == 0 {
+            cmd.tau[2] = 0.01 + 1e-3 * a.chaser.q[0];
+        }
+        sim::step(&model, &mut da, &mut a, &cmd, 1e-3).unwrap();
+        assert!(sim.advance(&mut []).unwrap().is_continue());
+        touched |= sim.observation().contact.lambda > 0.0;
+        assert_eq!(&a, sim.state());
     }
     assert!(touched, "the run must pass through contact");
+    assert_eq!(sim.phase().label(), "FIXED");
 }

@@ -89,7 +89,11 @@ pub fn build(
     })?;
     b.tip(TipSpec {
         name: tip.into(),
-        body: tip_body,
+        link: if tip_body == 0 {
+            "base".into()
+        } else {
+            links[tip_body - 1].name.clone()
+        },
         rot: Matrix3::identity(),
         pos: Vector3::from(tip_offset),
     })

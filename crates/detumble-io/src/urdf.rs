@@ -243,7 +243,7 @@ impl<'a> Builder<'a> {
             })?;
             builder = builder.tip(TipSpec {
                 name: tip.into(),
-                body: place.body,
+                link: body_names[place.body].clone(),
                 rot: place.rot,
                 pos: place.pos,
             });

@@ -1,11 +1,14 @@
 //! The acceptance criteria of method.md section 7 (and the baselines of section 8) on the
 //! shipped `scenarios/planar_detumble.toml`, one named test each. The four controllers run once
 //! (shared by every test in this file) through the same `run` that `detumble compare` uses,
-//! so the numbers checked here are the numbers the README's table shows.
+//! so the numbers checked here are the numbers the README's table shows. Every test reads the
+//! typed [`Summary`], never string keys.
 
-use detumble_io::run::{CompareRow, RunResult, compare};
+use detumble_core::algo::{forward, generalized};
+use detumble_core::{ChaserData, ChaserState};
+use detumble_io::run::{CompareRow, Outcome, RunResult, Summary, compare};
 use detumble_io::scenario::{Scenario, load_scenario};
-use serde_json::Value;
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use std::path::{Path, PathBuf};
 use std::sync::LazyLock;
 
@@ -36,21 +39,19 @@ static RUNS: LazyLock<Runs> = LazyLock::new(|| {
     }
 });
 
-fn summary(controller: &str) -> &'static Value {
-    &RUNS
-        .runs
+fn run_of(controller: &str) -> &'static RunResult {
+    RUNS.runs
         .iter()
-        .find(|r| r.summary["controller"] == controller)
+        .find(|r| r.summary.controller == controller)
         .unwrap_or_else(|| panic!("no run of {controller}"))
-        .summary
 }
 
-fn num(v: &Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+fn summary(controller: &str) -> &'static Summary {
+    &run_of(controller).summary
 }
 
-fn check(controller: &str, key: &str) -> f64 {
-    num(&summary(controller)["checks"][key])
+fn some(x: Option<f64>, what: &str) -> f64 {
+    x.unwrap_or_else(|| panic!("{what} missing"))
 }
 
 const CONTROLLERS: [&str; 4] = ["hybrid", "pid", "impedance", "none"];
@@ -59,12 +60,12 @@ const CONTROLLERS: [&str; 4] = ["hybrid", "pid", "impedance", "none"];
 #[test]
 fn detumble_finishes_within_10s_below_one_percent() {
     let s = summary("hybrid");
-    assert_eq!(s["outcome"], "finished", "{s:#}");
-    let t = check("hybrid", "time_to_finished_s");
+    assert_eq!(s.outcome, Outcome::Finished, "{s:#?}");
+    let t = some(s.checks.time_to_finished_s, "time to FINISHED");
     assert!(t > 0.0 && t <= 10.0, "time to FINISHED {t} s");
-    assert!(check("hybrid", "spin_ratio_at_finished") <= 0.01);
-    assert!(check("hybrid", "max_spin_ratio_after_finished") <= 0.01);
-    assert!(num(&s["spin_ratio"]) <= 0.01);
+    assert!(some(s.checks.spin_ratio_at_finished, "spin at FINISHED") <= 0.01);
+    assert!(some(s.checks.max_spin_ratio_after_finished, "spin after") <= 0.01);
+    assert!(some(s.spin_ratio, "spin ratio") <= 0.01);
 }
 
 /// 7.2: λ ≥ 0 at every step, the force on the target never points outward, and no force
@@ -72,37 +73,38 @@ fn detumble_finishes_within_10s_below_one_percent() {
 #[test]
 fn push_only_for_every_controller() {
     for c in CONTROLLERS {
-        assert!(check(c, "min_contact_force_n") >= 0.0, "{c}");
-        assert!(check(c, "max_target_force_along_normal_n") <= 1e-12, "{c}");
-        assert_eq!(
-            summary(c)["checks"]["steps_with_force_but_no_penetration"],
-            0,
+        let k = &summary(c).checks;
+        assert!(some(k.min_contact_force_n, "min λ") >= 0.0, "{c}");
+        assert!(
+            some(k.max_target_force_along_normal_n, "pull") <= 1e-12,
             "{c}"
         );
+        assert_eq!(k.steps_with_force_but_no_penetration, 0, "{c}");
     }
 }
 
 /// 7.3: peak λ in DETUMBLE ≤ 1.5 F_max (F_max = 2 N).
 #[test]
 fn soft_contact_peak_force() {
-    let peak = check("hybrid", "peak_contact_force_detumble_n");
+    let peak = summary("hybrid").checks.peak_contact_force_detumble_n;
     assert!(peak > 2.0 && peak <= 3.0, "peak {peak} N");
 }
 
 /// 7.4: no λ = 0 interval longer than 50 ms between touch-down and FINISHED.
 #[test]
 fn contact_kept_between_touchdown_and_finished() {
-    assert!(check("hybrid", "longest_contact_gap_s") <= 0.05);
-    assert_eq!(summary("hybrid")["contact_losses"], 0);
+    let s = summary("hybrid");
+    assert!(s.checks.longest_contact_gap_s <= 0.05);
+    assert_eq!(s.contact_losses, 0);
 }
 
 /// 7.5: |y| ≤ 5 mm and |e_β| ≤ 0.5 deg throughout DETUMBLE.
 #[test]
 fn stays_on_the_contact_point() {
     let s = summary("hybrid");
-    assert_eq!(s["checks"]["tracking_errors_over"], "DETUMBLE");
-    let y = num(&s["max_tangential_error_m"]);
-    let e = num(&s["max_orientation_error_rad"]);
+    assert_eq!(s.checks.tracking_errors_over, "DETUMBLE");
+    let y = some(s.max_tangential_error_m, "tangential error");
+    let e = some(s.max_orientation_error_rad, "orientation error");
     assert!(y <= 5e-3, "tangential {y} m");
     assert!(e <= 0.5f64.to_radians(), "orientation {e} rad");
 }
@@ -111,10 +113,14 @@ fn stays_on_the_contact_point() {
 #[test]
 fn impulse_relations() {
     for c in CONTROLLERS {
-        assert!(check(c, "impulse_angular_rel") <= 1e-6, "{c}");
-        assert!(check(c, "impulse_linear_rel") <= 1e-6, "{c}");
+        let k = &summary(c).checks;
+        assert!(k.impulse_angular_rel <= 1e-6, "{c}");
+        assert!(k.impulse_linear_rel <= 1e-6, "{c}");
     }
-    let nominal = check("hybrid", "impulse_nominal_lever_rel");
+    let nominal = some(
+        summary("hybrid").checks.impulse_nominal_lever_rel,
+        "nominal",
+    );
     assert!(
         nominal <= 0.01,
         "nominal lever-arm relation off by {nominal}"
@@ -125,9 +131,9 @@ fn impulse_relations() {
 #[test]
 fn momentum_conserved_for_every_controller() {
     for c in CONTROLLERS {
-        let d = &summary(c)["momentum_drift"];
-        assert!(num(&d["P_rel"]) <= 1e-9, "{c}: {d}");
-        assert!(num(&d["L_rel"]) <= 1e-9, "{c}: {d}");
+        let d = summary(c).momentum_drift;
+        assert!(d.p_rel <= 1e-9, "{c}: {d:?}");
+        assert!(d.l_rel <= 1e-9, "{c}: {d:?}");
     }
 }
 
@@ -135,7 +141,7 @@ fn momentum_conserved_for_every_controller() {
 #[test]
 fn energy_balance_for_every_controller() {
     for c in CONTROLLERS {
-        let e = num(&summary(c)["energy_balance_rel"]);
+        let e = summary(c).energy_balance_rel;
         assert!(e <= 1e-4, "{c}: {e}");
     }
 }
@@ -143,30 +149,88 @@ fn energy_balance_for_every_controller() {
 /// 7.9: target rotational energy never rises while the push brakes (ω_t·τ_u < 0).
 #[test]
 fn target_rotational_energy_non_increasing_while_braking() {
-    let rise = check("hybrid", "target_rot_energy_max_rise_j");
+    let rise = summary("hybrid").checks.target_rot_energy_max_rise_j;
     assert!(rise <= 1e-12, "rose by {rise} J in one step");
 }
 
-/// 7.10: |p_h - p_1| ≤ 0.95 (L1 + L2 + L3) and σ_min(J*) above its threshold up to FINISHED.
+/// One parsed `timeseries.csv`: header and rows (phase kept as text).
+fn timeseries(run: &RunResult) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(run.out_dir.join("timeseries.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    (header, rows)
+}
+
+/// 7.10: |p_h - p_1| ≤ 0.95 (L1 + L2 + L3) and σ_min(J*) above its threshold up to FINISHED,
+/// recomputed here from the logged plant state (not the controller's own telemetry, which
+/// would pass whenever its watchdog did): the chaser's pose and joints of every row before
+/// FINISHED through the model's kinematics and generalized Jacobian.
 #[test]
 fn workspace_and_singularity_margins() {
-    let reach = check("hybrid", "max_reach_m");
+    let sc = scenario();
+    let model = &sc.model.chaser;
+    let run = run_of("hybrid");
+    let t_fin = some(run.summary.t_finished_s, "FINISHED");
+    let (h, rows) = timeseries(run);
+    let col = |name: &str| h.iter().position(|x| x == name).unwrap();
+    let num = |row: &[String], name: &str| row[col(name)].parse::<f64>().unwrap();
+    let mut d = ChaserData::new(model);
+    let mut s = ChaserState::zeros(model);
+    let (mut reach, mut sigma, mut n) = (0.0f64, f64::INFINITY, 0);
+    for row in rows.iter().filter(|r| r[0].parse::<f64>().unwrap() < t_fin) {
+        let v = |p: &str, unit: &str| {
+            let c = |a: &str| num(row, &format!("{p}_{a}{unit}"));
+            Vector3::new(c("x"), c("y"), c("z"))
+        };
+        s.r_b_w = v("r_b_w", "_m");
+        s.quat_b_w = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            num(row, "quat_b_w_w"),
+            num(row, "quat_b_w_x"),
+            num(row, "quat_b_w_y"),
+            num(row, "quat_b_w_z"),
+        ));
+        s.v_b_w = v("v_b_w", "_m_s");
+        s.omega_b_w = v("omega_b_w", "_rad_s");
+        for j in 0..model.n() {
+            s.q[j] = num(row, &format!("q_{}_rad", j + 1));
+            s.qd[j] = num(row, &format!("qd_{}_rad_s", j + 1));
+        }
+        forward::evaluate(model, &mut d, &s);
+        generalized::generalized(model, &mut d, &s);
+        reach = reach.max((d.tip_pos_w - d.origin_w[1]).norm());
+        // Planar task rows of J*: x, y, ω_z.
+        let j = Matrix3::from_fn(|r, c| d.j_star[([0, 1, 5][r], c)]);
+        sigma = sigma.min(j.singular_values().min());
+        n += 1;
+    }
+    assert!(n > 1000, "rows before FINISHED: {n}");
+    println!("recomputed from the plant: max reach {reach:.4} m, min sigma(J*) {sigma:.4}");
     assert!(reach <= 0.95 * 2.5, "reach {reach} m");
-    let sigma = check("hybrid", "min_sigma_jstar");
-    assert!(sigma > 1e-3, "sigma_min {sigma}");
+    let wd = &sc.controller.watchdog;
+    assert!(sigma > wd.sigma_min, "sigma_min {sigma}");
+    // The logged telemetry agrees with the plant (exact sensing).
+    let tm = some(run.summary.checks.max_reach_m, "telemetry reach");
+    assert!((tm - reach).abs() < 1e-9, "telemetry {tm} vs plant {reach}");
 }
 
 /// Method.md 8: stiff PID gives a hard contact (peak ≥ 10x the hybrid's) or a counter-rotating target.
 #[test]
 fn pid_baseline_shows_hard_contact() {
     let pid = summary("pid");
-    let hybrid_peak = num(&summary("hybrid")["peak_contact_force_n"]);
-    let peak = num(&pid["peak_contact_force_n"]);
-    let w0 = num(&pid["omega0_t_w_rad_s"][2]);
-    let w = num(&pid["omega_final_t_w_rad_s"][2]);
+    let hybrid_peak = summary("hybrid").peak_contact_force_n;
+    let peak = pid.peak_contact_force_n;
     assert!(
-        peak >= 10.0 * hybrid_peak || w * w0 < 0.0,
-        "peak {peak}, final {w}"
+        peak >= 10.0 * hybrid_peak || pid.counter_rotating(),
+        "peak {peak}, final {:?}",
+        pid.omega_final_t_w_rad_s
     );
 }
 
@@ -175,15 +239,15 @@ fn pid_baseline_shows_hard_contact() {
 fn impedance_baseline_loses_the_point() {
     let s = summary("impedance");
     assert!(
-        num(&s["spin_ratio"]) > 0.1 || num(&s["contact_losses"]) > 0.0,
-        "{s:#}"
+        some(s.spin_ratio, "spin") > 0.1 || s.contact_losses > 0,
+        "{s:#?}"
     );
 }
 
 /// Method.md 8: no control leaves more than half the spin.
 #[test]
 fn no_control_leaves_most_of_the_spin() {
-    assert!(num(&summary("none")["spin_ratio"]) > 0.5);
+    assert!(some(summary("none").spin_ratio, "spin") > 0.5);
 }
 
 /// `comparison.csv` has one row per controller, in order, and agrees with the summaries.
@@ -193,11 +257,21 @@ fn comparison_rows_match_summaries() {
     assert_eq!(names, CONTROLLERS);
     for r in &RUNS.rows {
         let s = summary(&r.controller);
-        assert_eq!(r.spin_ratio.to_bits(), num(&s["spin_ratio"]).to_bits());
+        assert_eq!(r.spin_ratio.to_bits(), some(s.spin_ratio, "spin").to_bits());
     }
 }
 
-fn run_edited(edit: impl Fn(&str) -> String) -> Value {
+/// `summary.json` on disk reads back into the same typed summary.
+#[test]
+fn summary_json_round_trips() {
+    for c in CONTROLLERS {
+        let run = run_of(c);
+        let text = std::fs::read_to_string(run.out_dir.join("summary.json")).unwrap();
+        assert_eq!(&Summary::from_json(&text).unwrap(), &run.summary, "{c}");
+    }
+}
+
+fn run_edited(edit: impl Fn(&str) -> String) -> Summary {
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(root().join("scenarios/planar_detumble.toml")).unwrap();
     let text = edit(&text).replace("../models/", &format!("{}/models/", root().display()));
@@ -220,11 +294,11 @@ fn wrong_side_contact_point_is_refused() {
             "contact_point_t_m = [-0.5, -0.3, 0.0]",
         )
     });
-    assert_eq!(s["outcome"], "aborted");
-    let reason = s["abort_reason"].as_str().unwrap();
+    assert_eq!(s.outcome, Outcome::Aborted);
+    let reason = s.abort_reason.as_deref().unwrap();
     assert!(reason.contains("spin the target up"), "{reason}");
-    let w0 = num(&s["omega0_t_w_rad_s"][2]);
-    let w = num(&s["omega_final_t_w_rad_s"][2]);
+    let w0 = s.omega0_t_w_rad_s[2];
+    let w = s.omega_final_t_w_rad_s[2];
     assert!(w <= w0 * (1.0 + 1e-9), "spin grew from {w0} to {w}");
 }
 
@@ -232,9 +306,9 @@ fn wrong_side_contact_point_is_refused() {
 #[test]
 fn constant_push_schedule_also_detumbles() {
     let s = run_edited(|t| t.replace("schedule = \"saturated\"", "schedule = \"constant\""));
-    assert_eq!(s["outcome"], "finished", "{s:#}");
-    assert!(num(&s["spin_ratio"]) <= 0.01, "{}", s["spin_ratio"]);
-    assert!(num(&s["checks"]["peak_contact_force_detumble_n"]) <= 3.0);
+    assert_eq!(s.outcome, Outcome::Finished, "{s:#?}");
+    assert!(some(s.spin_ratio, "spin") <= 0.01, "{:?}", s.spin_ratio);
+    assert!(s.checks.peak_contact_force_detumble_n <= 3.0);
 }
 
 /// The approach starts without a torque kick: the feedback fades in over `soft_start_s` (the
@@ -243,11 +317,7 @@ fn constant_push_schedule_also_detumbles() {
 /// the first sample asked 70 N m and the descent start a 23 N m step within one millisecond.
 #[test]
 fn approach_starts_without_a_torque_kick() {
-    let run = RUNS
-        .runs
-        .iter()
-        .find(|r| r.summary["controller"] == "hybrid")
-        .unwrap();
+    let run = run_of("hybrid");
     let text = std::fs::read_to_string(run.out_dir.join("timeseries.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

@@ -197,8 +197,8 @@ pub fn polytope_vertices(faces: &[(Vector3<f64>, f64)]) -> Vec<Vector3<f64>> {
 
 /// Whether a run stays in the x-y plane (top view).
 fn is_planar(sc: &Scenario, tr: &Trace) -> bool {
-    if let Some(c) = &sc.controller.hybrid {
-        return c.planar;
+    if let Some(t) = &sc.controller.task {
+        return t.mode == detumble_core::control::config::TaskMode::Planar;
     }
     let flat = |name: &str| {
         tr.series

@@ -130,7 +130,7 @@ impl Trace {
         check(
             &diag,
             "diagnostics.csv",
-            &mut detumble_io::run::DIAG_HEADER.split(',').map(str::to_string),
+            &mut detumble_io::run::DIAG_FIXED.iter().map(|s| s.to_string()),
         )?;
         if series.rows < 2 {
             return Err(VizError::Input(format!(
@@ -158,8 +158,8 @@ impl Trace {
         self.series.cols.get(name).map_or(&[], Vec::as_slice)
     }
 
-    /// A `diagnostics.csv` column (checked by [`Trace::read`] as well; telemetry columns are
-    /// NaN where the controller has none).
+    /// A `diagnostics.csv` column; the controller's telemetry columns (e.g. `gap_m`) exist only
+    /// for controllers that report them: an empty slice otherwise.
     pub fn diag_col(&self, name: &str) -> &[f64] {
         self.diag.cols.get(name).map_or(&[], Vec::as_slice)
     }

@@ -131,7 +131,7 @@ fn tumbling_3d_run_renders_with_the_oblique_view() {
     let mut sc = load_scenario(&root().join("scenarios/passive_impact.toml")).unwrap();
     // Tumble about all three axes: the run leaves the plane.
     sc.initial.target.omega_b_w = nalgebra::Vector3::new(0.04, -0.03, 0.0873);
-    sc.duration = 2.0;
+    sc.settings.duration = 2.0;
     let (_d, out, _r) = render(&sc);
     let frames = detumble_viz::scene::frames(
         &detumble_viz::Trace::read(&out).unwrap(),
@@ -165,7 +165,7 @@ fn a_directory_that_is_not_a_run_is_a_clear_error() {
     // A truncated CSV: the error names the file and the line.
     let (_d, out, _) = {
         let mut short = sc.clone();
-        short.duration = 0.05;
+        short.settings.duration = 0.05;
         render(&short)
     };
     let ts = out.join("timeseries.csv");

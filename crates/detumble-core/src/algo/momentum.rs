@@ -18,6 +18,10 @@ pub struct MomentumEnergy {
     pub com_w: Vector3<f64>,
     /// Kinetic energy, J.
     pub kinetic_energy: f64,
+    /// Σ_k m_k |v_k|: the momentum in play, the scale of round-off in `p_w`, N s.
+    pub p_content: f64,
+    /// Σ_k (|I_k ω_k| + m_k |c_k × v_k|): the same for `l_origin_w`, N m s.
+    pub l_content: f64,
 }
 
 /// Sums momentum and energy. Needs poses and velocities of the current state.
@@ -26,6 +30,7 @@ pub fn momentum_energy(model: &ChaserModel, data: &ChaserData) -> MomentumEnergy
     let mut l_o = Vector3::zeros();
     let mut first = Vector3::zeros();
     let mut t = 0.0;
+    let (mut p_content, mut l_content) = (0.0, 0.0);
     for k in 0..=model.n() {
         let m = model.body(k).mass;
         let c = data.com_w[k];
@@ -36,6 +41,8 @@ pub fn momentum_energy(model: &ChaserModel, data: &ChaserData) -> MomentumEnergy
         l_o += iw + m * c.cross(&v);
         first += m * c;
         t += 0.5 * (m * v.norm_squared() + w.dot(&iw));
+        p_content += m * v.norm();
+        l_content += iw.norm() + m * c.cross(&v).norm();
     }
     let com = first / model.total_mass;
     MomentumEnergy {
@@ -44,5 +51,7 @@ pub fn momentum_energy(model: &ChaserModel, data: &ChaserData) -> MomentumEnergy
         l_origin_w: l_o,
         com_w: com,
         kinetic_energy: t,
+        p_content,
+        l_content,
     }
 }

@@ -120,9 +120,14 @@ impl ContactLaw {
 /// mass `m_eff` and stiffness `k` (method.md 3.3): `ζ = -ln e / √(π² + ln² e)`, `c = 2ζ√(k m*)`.
 /// With the clamp the realised restitution is higher (see the table in method.md 3.3).
 pub fn damping_for_restitution(e: f64, k: f64, m_eff: f64) -> f64 {
+    2.0 * zeta_for_restitution(e) * (k * m_eff).sqrt()
+}
+
+/// Damping ratio of an unclamped linear impact with restitution `e`: `-ln e / √(π² + ln² e)`
+/// (method.md 3.3).
+pub fn zeta_for_restitution(e: f64) -> f64 {
     let l = e.ln();
-    let zeta = -l / (std::f64::consts::PI.powi(2) + l * l).sqrt();
-    2.0 * zeta * (k * m_eff).sqrt()
+    -l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
 }
 
 /// Regularised Coulomb friction `f_T = -μ λ v_T / max(|v_T|, v_ε)` (method.md 3.5).

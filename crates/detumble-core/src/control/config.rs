@@ -1,51 +1,198 @@
-//! Settings of the target-frame controllers (hybrid and the two baselines that share its
-//! approach): every gain, limit and schedule of method.md 4.3-4.9, with the section 6 values
-//! as defaults. Plain data; the controller in [`super::hybrid`] reads it.
+//! Every setting of the built-in controllers, defined once, nested like a scenario's
+//! `[controller]` table: `kind`, the joint-hold gains, and `task`, `impedance`, `gains`, `push`,
+//! `approach`, `watchdog`. `Default` is method.md section 6 (the demo's values). With the
+//! `serde` feature these types (de)serialise with exactly the scenario's key names, unknown keys
+//! refused.
+//!
+//! Owns plain data and its validation ([`ControllerConfig::validate`], errors naming the key
+//! path). Physical facts of the world (tip radius, target mass and inertia, contact law) are not
+//! settings: [`super::params::HybridParams::for_world`] takes them from the world.
 
-use super::tuning::ImpedanceDerivation;
-use nalgebra::{Matrix3, Vector3};
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
 
-/// Which law runs after touch-down (the approach is the same for all three).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Strategy {
-    /// Method.md 4: impedance along the target normal, PID elsewhere, push schedule.
-    Hybrid,
-    /// Baseline: stiff position control in all directions with push (A)'s position offset.
-    StiffPid,
-    /// Baseline: impedance in all directions anchored in the inertial frame at touch-down.
-    InertialImpedance,
+/// A setting that is out of range, naming its key path relative to the controller table
+/// (`push.finish_fraction`), so a scenario loader can prefix `controller.`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key}: {reason}")]
+pub struct ConfigError {
+    /// Key path, e.g. `push.finish_fraction`.
+    pub key: String,
+    /// Why, e.g. `must be in (0, 1)`.
+    pub reason: String,
 }
 
-/// Push reference (method.md 4.7).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PushSchedule {
-    /// (A) `F_ref = F_0` until `ω_t·τ_u ≥ 0`.
-    Constant {
-        /// F_0, N.
-        force: f64,
-    },
-    /// (B) `F_ref = min(F_max, k_ω max(0, -ω_t·τ_u))`, `k_ω = 1 / (T_d τ_uᵀ I_t⁻¹ τ_u)`.
-    Saturated {
-        /// F_max, N.
-        f_max: f64,
-        /// Decay time T_d, s.
-        t_d: f64,
-    },
-}
-
-impl PushSchedule {
-    /// The largest push this schedule asks for, N.
-    pub fn f_max(&self) -> f64 {
-        match *self {
-            PushSchedule::Constant { force } => force,
-            PushSchedule::Saturated { f_max, .. } => f_max,
+impl ConfigError {
+    /// An error for `key`.
+    pub fn new(key: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self {
+            key: key.into(),
+            reason: reason.into(),
         }
     }
 }
 
-/// A PID on acceleration level: `cmd = -k_p e - k_i ∫e - k_d ė`, s⁻², s⁻³, s⁻¹.
+/// Which controller runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ControllerKind {
+    /// Method.md 4: hybrid impedance/position control in the target frame.
+    #[default]
+    Hybrid,
+    /// Baseline: stiff PID in all directions (method.md 8).
+    Pid,
+    /// Baseline: impedance in all directions anchored in the inertial frame (method.md 8).
+    Impedance,
+    /// Zero joint torques.
+    None,
+    /// Joint PD to the initial angles.
+    JointHold,
+}
+
+impl ControllerKind {
+    /// Every kind.
+    pub const ALL: [ControllerKind; 5] = [
+        Self::Hybrid,
+        Self::Pid,
+        Self::Impedance,
+        Self::None,
+        Self::JointHold,
+    ];
+    /// The kinds `detumble compare` runs, in its order.
+    pub const COMPARED: [ControllerKind; 4] =
+        [Self::Hybrid, Self::Pid, Self::Impedance, Self::None];
+
+    /// Name as in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Hybrid => "hybrid",
+            Self::Pid => "pid",
+            Self::Impedance => "impedance",
+            Self::None => "none",
+            Self::JointHold => "joint_hold",
+        }
+    }
+
+    /// Whether this kind works in a task frame on the target (needs a [`TaskConfig`]).
+    pub fn needs_task(self) -> bool {
+        matches!(self, Self::Hybrid | Self::Pid | Self::Impedance)
+    }
+}
+
+impl std::str::FromStr for ControllerKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|k| k.name()).collect();
+                format!("unknown controller '{s}' (available: {})", names.join(", "))
+            })
+    }
+}
+
+/// Planar (rows x, y, ω_z in the inertial x-y plane) or spatial (all six rows) task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum TaskMode {
+    /// The paper's plane; needs a 3-joint arm.
+    #[default]
+    Planar,
+    /// Full 3D.
+    Spatial,
+}
+
+/// The desired contact, fixed in the target frame (method.md 4.1).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct TaskConfig {
+    /// Planar or spatial.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub mode: TaskMode,
+    /// Desired contact point relative to the target CoM, target frame, m.
+    pub contact_point_t_m: [f64; 3],
+    /// Outward face normal at the contact point, target frame (normalised on use).
+    pub normal_t: [f64; 3],
+    /// Tip axis (tip frame) that points along -normal.
+    #[cfg_attr(feature = "serde", serde(default = "x_axis"))]
+    pub approach_axis_e: [f64; 3],
+}
+
+#[cfg(feature = "serde")]
+fn x_axis() -> [f64; 3] {
+    [1.0, 0.0, 0.0]
+}
+
+/// How ζ_c follows from a desired restitution (method.md 3.3, 4.8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum RestitutionModel {
+    /// Unclamped: `ζ = -ln e / √(π² + ln² e)` (right when the impedance damping dominates).
+    #[default]
+    Formula,
+    /// The 1-DOF push-only (clamped) impact.
+    Clamped,
+}
+
+impl RestitutionModel {
+    /// Name as in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Formula => "formula",
+            Self::Clamped => "clamped",
+        }
+    }
+}
+
+/// The normal impedance: from a restitution coefficient and a free damping ratio (default
+/// e = 0.1, ζ_f = 3), or given directly (`stiffness_n_m` and `damping_n_s_m`).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct ImpedanceConfig {
+    /// Virtual mass M_d, kg.
+    pub mass_kg: f64,
+    /// Desired restitution e_d in (0, 1); `None`: 0.1 unless the impedance is given directly.
+    pub restitution: Option<f64>,
+    /// Free-mode damping ratio ζ_f; `None`: 3.
+    pub free_damping_ratio: Option<f64>,
+    /// How ζ_c follows from e_d.
+    pub restitution_model: RestitutionModel,
+    /// K_d, N/m (direct form, with `damping_n_s_m`).
+    pub stiffness_n_m: Option<f64>,
+    /// D_d, N s/m (direct form).
+    pub damping_n_s_m: Option<f64>,
+    /// Contact stiffness the tuning assumes, N/m; `None`: the world's.
+    pub contact_stiffness_n_m: Option<f64>,
+    /// Contact damping the tuning assumes, N s/m; `None`: the world's.
+    pub contact_damping_n_s_m: Option<f64>,
+}
+
+impl Default for ImpedanceConfig {
+    fn default() -> Self {
+        Self {
+            mass_kg: 5.0,
+            restitution: None,
+            free_damping_ratio: None,
+            restitution_model: RestitutionModel::Formula,
+            stiffness_n_m: None,
+            damping_n_s_m: None,
+            contact_stiffness_n_m: None,
+            contact_damping_n_s_m: None,
+        }
+    }
+}
+
+/// PID gains on acceleration level: `cmd = k_p e + k_i ∫e - k_d (rate)`, s⁻², s⁻³, s⁻¹.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pid {
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct PidGains {
     /// Proportional gain, s⁻².
     pub kp: f64,
     /// Integral gain, s⁻³.
@@ -54,124 +201,441 @@ pub struct Pid {
     pub kd: f64,
 }
 
-/// Everything a target-frame controller needs to know.
+/// Loop gains (method.md 4.3-4.5, section 6).
 #[derive(Debug, Clone, PartialEq)]
-pub struct HybridConfig {
-    /// Law after touch-down.
-    pub strategy: Strategy,
-    /// Planar task (rows x, y, ω_z; the plane is the inertial x-y plane).
-    pub planar: bool,
-    /// Desired contact point relative to the target CoM, target frame, m.
-    pub contact_point_t: Vector3<f64>,
-    /// Outward face normal at the contact point, target frame.
-    pub normal_t: Vector3<f64>,
-    /// Tip axis (tip frame) to point along -normal.
-    pub approach_axis_e: Vector3<f64>,
-    /// Tip sphere radius, m.
-    pub tip_radius: f64,
-    /// Normal impedance and how it was obtained.
-    pub impedance: ImpedanceDerivation,
-    /// Inner normal loop gains (k_pn s⁻², k_dn s⁻¹).
-    pub inner: (f64, f64),
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct GainsConfig {
+    /// Inner normal loop natural frequency, rad/s.
+    pub inner_omega_rad_s: f64,
+    /// Inner normal loop damping ratio.
+    pub inner_zeta: f64,
     /// Tangential position PID.
-    pub tangential: Pid,
+    pub tangential: PidGains,
     /// Orientation PID.
-    pub orientation: Pid,
-    /// Push schedule.
-    pub push: PushSchedule,
+    pub orientation: PidGains,
+    /// Joint hold after FINISHED/ABORT, s⁻².
+    pub hold_kp: f64,
+    /// Joint hold after FINISHED/ABORT, s⁻¹.
+    pub hold_kd: f64,
+    /// Feed the target's recoil forward (method.md 4.5).
+    pub feedforward: bool,
+}
+
+impl Default for GainsConfig {
+    fn default() -> Self {
+        let pid = PidGains {
+            kp: 16.0,
+            ki: 2.0,
+            kd: 8.0,
+        };
+        Self {
+            inner_omega_rad_s: 150.0,
+            inner_zeta: 1.0,
+            tangential: pid,
+            orientation: pid,
+            hold_kp: 16.0,
+            hold_kd: 8.0,
+            feedforward: true,
+        }
+    }
+}
+
+/// Push reference (method.md 4.7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum PushSchedule {
+    /// (B) `F_ref = min(F_max, k_ω max(0, -ω_t·τ_u))`, `k_ω = 1 / (T_d τ_uᵀ I_t⁻¹ τ_u)`; ends
+    /// when |ω_t| < `finish_fraction` |ω_0| (or on the sign change).
+    #[default]
+    Saturated,
+    /// (A) `F_ref = F_max` until `ω_t·τ_u ≥ 0`.
+    Constant,
+}
+
+impl PushSchedule {
+    /// Name as in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Saturated => "saturated",
+            Self::Constant => "constant",
+        }
+    }
+}
+
+/// The push.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct PushConfig {
+    /// Schedule.
+    pub schedule: PushSchedule,
+    /// F_max (saturated) or F_0 (constant), N.
+    pub f_max_n: f64,
+    /// Decay time T_d of schedule (B), s.
+    pub t_d_s: f64,
     /// Linear ramp of F_ref after touch-down, s (0: step).
     pub ramp_s: f64,
-    /// (B) ends when |ω_t| < this fraction of |ω_0|.
+    /// FINISHED when |ω_t| < this fraction of |ω_0|.
     pub finish_fraction: f64,
+}
+
+impl Default for PushConfig {
+    fn default() -> Self {
+        Self {
+            schedule: PushSchedule::Saturated,
+            f_max_n: 2.0,
+            t_d_s: 0.5,
+            ramp_s: 0.0,
+            finish_fraction: 0.005,
+        }
+    }
+}
+
+/// The approach (method.md 4.9 APPROACH).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct ApproachConfig {
     /// Standoff during synchronisation, m.
-    pub standoff: f64,
-    /// Approach speed of the normal reference, m/s.
-    pub approach_speed: f64,
-    /// Acceleration limit of the normal reference while it starts or stops moving, m/s²; keeps
-    /// a velocity step (and the torque spike it would cause in the stiff inner loop) out of the
-    /// approach.
-    pub approach_accel: f64,
-    /// Soft start, s: the tangential/orientation/normal feedback rises smoothly from zero over
-    /// this time after the controller's first sample, so the error the arm starts with (at
-    /// rest while the contact point moves with the turning target) is not one torque kick.
+    pub standoff_m: f64,
+    /// Descent speed of the normal reference, m/s.
+    pub speed_m_s: f64,
+    /// Acceleration limit of the normal reference while it starts or stops moving, m/s²: keeps
+    /// a velocity step (and the torque spike it would cause in the stiff inner loop) out.
+    pub accel_m_s2: f64,
+    /// The task feedback rises smoothly from zero over this time after the first sample, s, so
+    /// the error the arm starts with is not one torque kick.
     pub soft_start_s: f64,
     /// Synchronisation time before descending, s.
     pub sync_s: f64,
     /// Touch-down threshold on the measured push, N.
-    pub touch_force: f64,
+    pub touch_force_n: f64,
+}
+
+impl Default for ApproachConfig {
+    fn default() -> Self {
+        Self {
+            standoff_m: 0.03,
+            speed_m_s: 0.01,
+            accel_m_s2: 0.04,
+            soft_start_s: 0.1,
+            sync_s: 1.0,
+            touch_force_n: 0.05,
+        }
+    }
+}
+
+/// Watchdogs (method.md 4.9).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct WatchdogConfig {
     /// ABORT if |y| exceeds this in DETUMBLE, m.
-    pub max_tangential: f64,
+    pub max_tangential_m: f64,
     /// ABORT if |p_h - p_1| exceeds this fraction of the arm's reach.
     pub reach_fraction: f64,
     /// ABORT if σ_min of the task rows of J* falls below this.
     pub sigma_min: f64,
     /// ABORT if any |τ| exceeds this, N m (or N).
     pub tau_max: f64,
-    /// Contact lost: λ = 0 and z above this gap, m ...
-    pub lost_gap: f64,
+    /// Contact lost: λ = 0 and the gap above this, m ...
+    pub lost_gap_m: f64,
     /// ... for longer than this, s (then back to APPROACH).
-    pub lost_time: f64,
-    /// Joint hold after FINISHED/ABORT (acceleration level: s⁻², s⁻¹).
-    pub hold: (f64, f64),
-    /// Known target mass (for the feed-forward of its recoil), kg.
-    pub target_mass: f64,
-    /// Known target inertia about its CoM, target frame, kg m².
-    pub target_inertia_t: Matrix3<f64>,
-    /// Feed the target's accelerations forward (method.md 4.5).
-    pub feedforward: bool,
-    /// Controller sampling period, s.
-    pub dt: f64,
+    pub lost_time_s: f64,
 }
 
-impl HybridConfig {
-    /// The section 6 controller for a given contact, impedance and target, `planar`.
-    pub fn section6(
-        contact_point_t: Vector3<f64>,
-        normal_t: Vector3<f64>,
-        impedance: ImpedanceDerivation,
-        target_mass: f64,
-        target_inertia_t: Matrix3<f64>,
-        dt: f64,
-    ) -> Self {
-        let pid = Pid {
-            kp: 16.0,
-            ki: 2.0,
-            kd: 8.0,
-        };
+impl Default for WatchdogConfig {
+    fn default() -> Self {
         Self {
-            strategy: Strategy::Hybrid,
-            planar: true,
-            contact_point_t,
-            normal_t,
-            approach_axis_e: Vector3::x(),
-            tip_radius: 0.0,
-            impedance,
-            inner: (22500.0, 300.0),
-            tangential: pid,
-            orientation: pid,
-            push: PushSchedule::Saturated {
-                f_max: 2.0,
-                t_d: 0.5,
-            },
-            ramp_s: 0.0,
-            finish_fraction: 0.005,
-            standoff: 0.03,
-            approach_speed: 0.01,
-            approach_accel: 0.04,
-            soft_start_s: 0.1,
-            sync_s: 1.0,
-            touch_force: 0.05,
-            max_tangential: 0.02,
+            max_tangential_m: 0.02,
             reach_fraction: 0.95,
             sigma_min: 1e-3,
             tau_max: 500.0,
-            lost_gap: 0.005,
-            lost_time: 0.2,
-            hold: (16.0, 8.0),
-            target_mass,
-            target_inertia_t,
-            feedforward: true,
-            dt,
+            lost_gap_m: 0.005,
+            lost_time_s: 0.2,
         }
+    }
+}
+
+/// The `[controller]` table: which controller, and the settings of each.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct ControllerConfig {
+    /// Which controller runs.
+    pub kind: ControllerKind,
+    /// Joint-hold stiffness, N m/rad (`joint_hold`).
+    pub kp_nm_rad: f64,
+    /// Joint-hold damping, N m s/rad (`joint_hold`).
+    pub kd_nm_s_rad: f64,
+    /// The desired contact (needed by `hybrid`, `pid`, `impedance`).
+    pub task: Option<TaskConfig>,
+    /// Normal impedance.
+    pub impedance: ImpedanceConfig,
+    /// Loop gains.
+    pub gains: GainsConfig,
+    /// Push schedule.
+    pub push: PushConfig,
+    /// Approach.
+    pub approach: ApproachConfig,
+    /// Watchdogs.
+    pub watchdog: WatchdogConfig,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self {
+            kind: ControllerKind::Hybrid,
+            kp_nm_rad: 200.0,
+            kd_nm_s_rad: 60.0,
+            task: None,
+            impedance: ImpedanceConfig::default(),
+            gains: GainsConfig::default(),
+            push: PushConfig::default(),
+            approach: ApproachConfig::default(),
+            watchdog: WatchdogConfig::default(),
+        }
+    }
+}
+
+/// Range checks, each naming its key.
+struct Check;
+
+impl Check {
+    fn pos(key: &str, v: f64) -> Result<f64, ConfigError> {
+        if v > 0.0 && v.is_finite() {
+            Ok(v)
+        } else {
+            Err(ConfigError::new(key, format!("must be > 0 (got {v})")))
+        }
+    }
+    fn nonneg(key: &str, v: f64) -> Result<f64, ConfigError> {
+        if v >= 0.0 && v.is_finite() {
+            Ok(v)
+        } else {
+            Err(ConfigError::new(key, format!("must be >= 0 (got {v})")))
+        }
+    }
+    fn fraction(key: &str, v: f64, closed_above: bool) -> Result<f64, ConfigError> {
+        let ok = v > 0.0 && if closed_above { v <= 1.0 } else { v < 1.0 };
+        if ok {
+            Ok(v)
+        } else {
+            let range = if closed_above { "(0, 1]" } else { "(0, 1)" };
+            Err(ConfigError::new(
+                key,
+                format!("must be in {range} (got {v})"),
+            ))
+        }
+    }
+    fn vector(key: &str, v: &[f64; 3], nonzero: bool) -> Result<(), ConfigError> {
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(ConfigError::new(key, "must be finite"));
+        }
+        if nonzero && v.iter().map(|x| x * x).sum::<f64>().sqrt() <= 1e-9 {
+            return Err(ConfigError::new(key, "must be a non-zero vector"));
+        }
+        Ok(())
+    }
+}
+
+impl ControllerConfig {
+    /// The section 6 controller of `kind` for a task.
+    pub fn with_task(kind: ControllerKind, task: TaskConfig) -> Self {
+        Self {
+            kind,
+            task: Some(task),
+            ..Self::default()
+        }
+    }
+
+    /// Checks every setting; the error names the first bad key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        Check::nonneg("kp_nm_rad", self.kp_nm_rad)?;
+        Check::nonneg("kd_nm_s_rad", self.kd_nm_s_rad)?;
+        match &self.task {
+            Some(t) => t.validate()?,
+            None if self.kind.needs_task() => {
+                return Err(ConfigError::new(
+                    "task",
+                    format!(
+                        "controller '{}' needs a task: a contact point and normal ([controller.task])",
+                        self.kind.name()
+                    ),
+                ));
+            }
+            None => {}
+        }
+        let im = &self.impedance;
+        Check::pos("impedance.mass_kg", im.mass_kg)?;
+        match (im.stiffness_n_m, im.damping_n_s_m, im.restitution) {
+            (Some(k), Some(d), None) if im.free_damping_ratio.is_none() => {
+                Check::pos("impedance.stiffness_n_m", k)?;
+                Check::nonneg("impedance.damping_n_s_m", d)?;
+            }
+            (None, None, e) => {
+                if let Some(e) = e {
+                    if !(e > 0.0 && e < 1.0) {
+                        return Err(ConfigError::new(
+                            "impedance.restitution",
+                            format!("must be in (0, 1) (got {e})"),
+                        ));
+                    }
+                }
+                if let Some(z) = im.free_damping_ratio {
+                    Check::pos("impedance.free_damping_ratio", z)?;
+                }
+            }
+            _ => {
+                return Err(ConfigError::new(
+                    "impedance",
+                    "give stiffness_n_m and damping_n_s_m, or restitution (and free_damping_ratio), not a mix",
+                ));
+            }
+        }
+        if let Some(k) = im.contact_stiffness_n_m {
+            Check::pos("impedance.contact_stiffness_n_m", k)?;
+        }
+        if let Some(c) = im.contact_damping_n_s_m {
+            Check::nonneg("impedance.contact_damping_n_s_m", c)?;
+        }
+        let g = &self.gains;
+        Check::pos("gains.inner_omega_rad_s", g.inner_omega_rad_s)?;
+        Check::pos("gains.inner_zeta", g.inner_zeta)?;
+        for (key, p) in [
+            ("gains.tangential", &g.tangential),
+            ("gains.orientation", &g.orientation),
+        ] {
+            if ![p.kp, p.ki, p.kd]
+                .iter()
+                .all(|x| *x >= 0.0 && x.is_finite())
+            {
+                return Err(ConfigError::new(key, "gains must be >= 0 and finite"));
+            }
+        }
+        Check::nonneg("gains.hold_kp", g.hold_kp)?;
+        Check::nonneg("gains.hold_kd", g.hold_kd)?;
+        let p = &self.push;
+        Check::pos("push.f_max_n", p.f_max_n)?;
+        Check::pos("push.t_d_s", p.t_d_s)?;
+        Check::nonneg("push.ramp_s", p.ramp_s)?;
+        Check::fraction("push.finish_fraction", p.finish_fraction, false)?;
+        let a = &self.approach;
+        Check::nonneg("approach.standoff_m", a.standoff_m)?;
+        Check::pos("approach.speed_m_s", a.speed_m_s)?;
+        Check::pos("approach.accel_m_s2", a.accel_m_s2)?;
+        Check::nonneg("approach.soft_start_s", a.soft_start_s)?;
+        Check::nonneg("approach.sync_s", a.sync_s)?;
+        Check::pos("approach.touch_force_n", a.touch_force_n)?;
+        let w = &self.watchdog;
+        Check::pos("watchdog.max_tangential_m", w.max_tangential_m)?;
+        Check::fraction("watchdog.reach_fraction", w.reach_fraction, true)?;
+        Check::nonneg("watchdog.sigma_min", w.sigma_min)?;
+        Check::pos("watchdog.tau_max", w.tau_max)?;
+        Check::nonneg("watchdog.lost_gap_m", w.lost_gap_m)?;
+        Check::nonneg("watchdog.lost_time_s", w.lost_time_s)?;
+        Ok(())
+    }
+}
+
+impl TaskConfig {
+    /// Checks the task: finite numbers, a non-zero normal (in the x-y plane for planar tasks)
+    /// and approach axis.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        Check::vector("task.contact_point_t_m", &self.contact_point_t_m, false)?;
+        Check::vector("task.normal_t", &self.normal_t, true)?;
+        Check::vector("task.approach_axis_e", &self.approach_axis_e, true)?;
+        let n = self.normal_t;
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if self.mode == TaskMode::Planar && n[2].abs() > 1e-9 * len {
+            return Err(ConfigError::new(
+                "task.normal_t",
+                "must lie in the x-y plane for a planar task",
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn task() -> TaskConfig {
+        TaskConfig {
+            mode: TaskMode::Planar,
+            contact_point_t_m: [-0.5, 0.3, 0.0],
+            normal_t: [-1.0, 0.0, 0.0],
+            approach_axis_e: [1.0, 0.0, 0.0],
+        }
+    }
+
+    #[test]
+    fn defaults_are_method_section_6_and_valid() {
+        let c = ControllerConfig::with_task(ControllerKind::Hybrid, task());
+        c.validate().unwrap();
+        for (got, want) in [
+            (c.push.f_max_n, 2.0f64),
+            (c.gains.tangential.kp, 16.0),
+            (c.approach.accel_m_s2, 0.04),
+            (c.impedance.mass_kg, 5.0),
+        ] {
+            assert_eq!(got.to_bits(), want.to_bits());
+        }
+    }
+
+    /// Each bad value is reported under its own key (the old loader blamed
+    /// `watchdog.reach_fraction` for a bad `push.finish_fraction`).
+    #[test]
+    fn errors_name_their_key() {
+        let base = ControllerConfig::with_task(ControllerKind::Hybrid, task());
+        let key = |edit: &dyn Fn(&mut ControllerConfig)| {
+            let mut c = base.clone();
+            edit(&mut c);
+            c.validate().unwrap_err()
+        };
+        let e = key(&|c| c.push.finish_fraction = 1.5);
+        assert_eq!(e.key, "push.finish_fraction");
+        assert!(e.to_string().contains("must be in (0, 1)"), "{e}");
+        assert_eq!(
+            key(&|c| c.watchdog.reach_fraction = 1.2).key,
+            "watchdog.reach_fraction"
+        );
+        assert_eq!(
+            key(&|c| c.approach.speed_m_s = -1.0).key,
+            "approach.speed_m_s"
+        );
+        assert_eq!(
+            key(&|c| c.gains.inner_zeta = f64::NAN).key,
+            "gains.inner_zeta"
+        );
+        let e = key(&|c| c.task.as_mut().unwrap().normal_t = [0.0, 0.0, 1.0]);
+        assert!(e.reason.contains("x-y plane"), "{e}");
+        let e = key(&|c| c.task.as_mut().unwrap().normal_t = [0.0; 3]);
+        assert!(e.reason.contains("non-zero"), "{e}");
+        let e = key(&|c| {
+            c.impedance.stiffness_n_m = Some(400.0);
+            c.impedance.restitution = Some(0.1);
+        });
+        assert_eq!(e.key, "impedance");
+        assert_eq!(key(&|c| c.task = None).key, "task");
+        let mut hold = ControllerConfig {
+            kind: ControllerKind::JointHold,
+            ..ControllerConfig::default()
+        };
+        hold.validate().unwrap();
+        hold.kp_nm_rad = -1.0;
+        assert_eq!(hold.validate().unwrap_err().key, "kp_nm_rad");
+    }
+
+    #[test]
+    fn kinds_parse_by_name() {
+        for k in ControllerKind::ALL {
+            assert_eq!(k.name().parse::<ControllerKind>(), Ok(k));
+        }
+        let e = "bogus".parse::<ControllerKind>().unwrap_err();
+        assert!(e.contains("joint_hold"), "{e}");
     }
 }

@@ -1,28 +1,127 @@
-//! Controllers: the [`Controller`] trait, the simple ones (`none`, `joint_hold`) and the
-//! target-frame controllers of method.md 4 ([`hybrid`], with the `pid` and `impedance`
-//! baselines of method.md 8). A controller sees only measured quantities (the state and the
-//! contact force, sampled once per control period) and writes joint torques that are then held;
-//! it never touches the simulator's workspace.
+//! Controllers: the [`Controller`] interface a user can implement, what a controller reads
+//! ([`Measurement`]) and writes ([`Command`], [`Status`]), the simple controllers (`none`,
+//! `joint_hold`) and the target-frame controllers of method.md 4 built from parts
+//! ([`hybrid`]: the hybrid controller and the `pid` and `impedance` baselines of method.md 8).
+//!
+//! A controller sees only measured quantities, sampled once per control period, and writes a
+//! command that the plant then holds (zero-order hold); it never touches the simulator's
+//! workspace. The closed loop that samples it lives in [`crate::sim::Simulation`].
+//!
+//! Parts of the target-frame controllers, one file each: [`task`] (the frame fixed in the
+//! target), [`approach`] (the normal reference before contact), [`normal`] (the normal laws
+//! after touch-down: admittance, position ramp, inertial anchor), [`pid`] (tangential and
+//! orientation tracking), [`supervisor`] (phase machine and watchdogs), [`resolve`] (tip
+//! acceleration to torques through J*, H*, c*), [`tuning`] (impedance from restitution),
+//! [`config`] (every setting, defined once) and [`params`] (settings resolved against a world).
 
+pub mod approach;
 pub mod config;
 pub mod hybrid;
+pub mod normal;
+pub mod params;
+pub mod pid;
 pub mod resolve;
+pub mod simple;
+pub mod supervisor;
 pub mod task;
 pub mod tuning;
 
-pub use config::{HybridConfig, Pid, PushSchedule, Strategy};
-pub use hybrid::HybridController;
+pub use config::{ConfigError, ControllerConfig, ControllerKind};
+pub use hybrid::{BuiltController, HybridController, build_controller};
+pub use params::HybridParams;
+pub use simple::{JointHold, NoControl};
 
-use crate::sim::WorldState;
-use nalgebra::{DVector, Vector3};
+use crate::model::ChaserModel;
+use crate::state::ChaserState;
+use nalgebra::{DVector, UnitQuaternion, Vector3};
 
-/// What a controller may read at a sample.
-#[derive(Debug, Clone, Copy)]
-pub struct Measurement<'a> {
-    /// The measured state of both bodies.
-    pub state: &'a WorldState,
-    /// Measured contact force on the tip (force sensor), inertial, N.
-    pub contact_force_w: Vector3<f64>,
+/// What the target's pose and twist are measured (or estimated) to be, inertial frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TargetMeasurement {
+    /// Target CoM, m.
+    pub r_t_w: Vector3<f64>,
+    /// Target attitude (target frame -> inertial).
+    pub quat_t_w: UnitQuaternion<f64>,
+    /// Target CoM velocity, m/s.
+    pub v_t_w: Vector3<f64>,
+    /// Target angular velocity, rad/s.
+    pub omega_t_w: Vector3<f64>,
+}
+
+impl TargetMeasurement {
+    /// The exact pose and twist of a target state (`r_b_w` = CoM, `omega_b_w` = rate).
+    pub fn exact(target: &ChaserState) -> Self {
+        Self {
+            r_t_w: target.r_b_w,
+            quat_t_w: target.quat_b_w,
+            v_t_w: target.v_b_w,
+            omega_t_w: target.omega_b_w,
+        }
+    }
+}
+
+/// What a controller may read at a sample: what a real chaser senses. Its own base pose and
+/// twist and its joint encoders (`chaser`, SpaceDyn convention), the target's pose and twist as
+/// estimated, and the wrist force sensor (the contact wrench on the tip).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measurement {
+    /// Time of the sample, s.
+    pub t: f64,
+    /// The chaser's own state: base CoM pose, base CoM velocity and angular velocity (both
+    /// inertial), joint angles and rates.
+    pub chaser: ChaserState,
+    /// The target's pose and twist.
+    pub target: TargetMeasurement,
+    /// Contact force on the tip, inertial, N.
+    pub f_tip_w: Vector3<f64>,
+    /// Contact moment on the tip about the tip point, inertial, N m (zero for a point tip or a
+    /// frictionless sphere).
+    pub m_tip_w: Vector3<f64>,
+}
+
+impl Measurement {
+    /// A measurement buffer shaped for `model`, all zeros.
+    pub fn zeros(model: &ChaserModel) -> Self {
+        Self {
+            t: 0.0,
+            chaser: ChaserState::zeros(model),
+            target: TargetMeasurement {
+                r_t_w: Vector3::zeros(),
+                quat_t_w: UnitQuaternion::identity(),
+                v_t_w: Vector3::zeros(),
+                omega_t_w: Vector3::zeros(),
+            },
+            f_tip_w: Vector3::zeros(),
+            m_tip_w: Vector3::zeros(),
+        }
+    }
+}
+
+/// What a controller commands until its next sample (held by the plant). Everything but the
+/// joint torques is zero by default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Command {
+    /// Joint torques (N m) or forces (N), length n.
+    pub tau: DVector<f64>,
+    /// Thruster force on the base, at the base CoM, inertial, N (external to the system).
+    pub base_force_w: Vector3<f64>,
+    /// Thruster torque on the base, inertial, N m (external to the system).
+    pub base_torque_w: Vector3<f64>,
+    /// Reaction-wheel torque on the base, base frame, N m (internal: the wheels take the
+    /// opposite torque and store the momentum).
+    pub wheel_torque_b: Vector3<f64>,
+}
+
+impl Command {
+    /// A zero command for a chaser with `n` joints.
+    pub fn zeros(n: usize) -> Self {
+        Self {
+            tau: DVector::zeros(n),
+            base_force_w: Vector3::zeros(),
+            base_torque_w: Vector3::zeros(),
+            wheel_torque_b: Vector3::zeros(),
+        }
+    }
 }
 
 /// Controller phase (method.md 4.9), as written to the CSV `phase` column.
@@ -40,6 +139,8 @@ pub enum Phase {
     Finished,
     /// Stopped on a watchdog or a refusal; joints held.
     Abort,
+    /// A phase of a user's controller (upper case by convention; no commas).
+    Custom(&'static str),
 }
 
 impl Phase {
@@ -52,158 +153,57 @@ impl Phase {
             Phase::Detumble => "DETUMBLE",
             Phase::Finished => "FINISHED",
             Phase::Abort => "ABORT",
+            Phase::Custom(s) => s,
         }
     }
 }
 
-/// Why a target-frame controller stopped.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
-pub enum AbortReason {
-    /// The push at the chosen point would spin the target up (`ω_t·τ_u ≥ 0`).
-    WrongSide {
-        /// `ω_t·τ_u`, rad/s m.
-        spin_dot: f64,
-    },
-    /// Tangential error beyond the limit.
-    TangentialError {
-        /// |y|, m.
-        error: f64,
-    },
-    /// Tip beyond the allowed fraction of the arm's reach.
-    Reach {
-        /// |p_h - p_1|, m.
-        distance: f64,
-        /// Limit, m.
-        limit: f64,
-    },
-    /// J* near singular.
-    Singular {
-        /// σ_min of the task rows.
-        sigma_min: f64,
-    },
-    /// A joint torque beyond its limit.
-    TorqueSaturation {
-        /// Joint index (1-based).
-        joint: usize,
-        /// Torque asked for.
-        torque: f64,
-    },
+/// How a run ends, as a controller reports it (once, on the sample where it happens).
+#[derive(Debug, Clone, PartialEq)]
+pub enum End {
+    /// The job is done (e.g. the spin is below the finish threshold).
+    Finished,
+    /// Spin is left but the controller sees no way to remove more; the reason says why.
+    Stalled(String),
+    /// The controller gave up (a watchdog, a refusal); the reason says why.
+    Aborted(String),
 }
 
-impl std::fmt::Display for AbortReason {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match *self {
-            AbortReason::WrongSide { spin_dot } => write!(
-                f,
-                "refused: pushing at the contact point would spin the target up \
-                 (omega_t . tau_u = {spin_dot:.3e} >= 0); put the point on the face's advancing side"
-            ),
-            AbortReason::TangentialError { error } => {
-                write!(f, "tangential error {:.1} mm over the limit", error * 1e3)
-            }
-            AbortReason::Reach { distance, limit } => {
-                write!(
-                    f,
-                    "out of reach: |p_h - p_1| = {distance:.3} m > {limit:.3} m"
-                )
-            }
-            AbortReason::Singular { sigma_min } => {
-                write!(
-                    f,
-                    "generalized Jacobian near singular (sigma_min = {sigma_min:.2e})"
-                )
-            }
-            AbortReason::TorqueSaturation { joint, torque } => {
-                write!(f, "joint {joint} torque {torque:.1} over its limit")
-            }
-        }
+/// What a controller reports after a sample: its phase, and the end of the run when it
+/// happens. The simulation keeps the first end it is told and goes on stepping to the end of
+/// the scenario (the target is free afterwards, and method.md 7.1 checks the spin after
+/// FINISHED), with the controller still sampled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Status {
+    /// Phase after this sample.
+    pub phase: Phase,
+    /// `Some` on the sample where the run ends.
+    pub end: Option<End>,
+}
+
+impl Status {
+    /// Running in `phase`.
+    pub fn running(phase: Phase) -> Self {
+        Self { phase, end: None }
     }
 }
 
-/// Per-sample diagnostics of a target-frame controller (for the task log and the summary).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Telemetry {
-    /// Normal gap to the desired contact point, m.
-    pub gap: f64,
-    /// Commanded normal coordinate z_c (filter output or approach reference), m.
-    pub z_cmd: f64,
-    /// Tangential error |y|, m.
-    pub tangential_error: f64,
-    /// Orientation error |e_o|, rad.
-    pub orientation_error: f64,
-    /// Push reference F_ref, N.
-    pub f_ref: f64,
-    /// Measured push λ along the task normal, N.
-    pub lambda: f64,
-    /// `ω_t·τ_u` (< 0: the push brakes), rad/s m.
-    pub spin_dot: f64,
-    /// σ_min of the task rows of J*.
-    pub sigma_min: f64,
-    /// |p_h - p_1|, m.
-    pub reach: f64,
-}
-
-/// A joint-torque controller sampled at the control rate.
-pub trait Controller {
-    /// Name used in outputs.
-    fn name(&self) -> &'static str;
-    /// Current phase.
-    fn phase(&self) -> Phase;
-    /// Computes the torques to hold until the next sample.
-    fn update(&mut self, m: &Measurement<'_>, tau: &mut DVector<f64>);
-    /// Diagnostics of the last sample, for controllers with a task frame.
-    fn telemetry(&self) -> Option<Telemetry> {
-        None
+/// A controller sampled at the control rate. Implement this to run your own controller in a
+/// [`crate::sim::Simulation`] and get the same files, checks and pictures as the built-in ones.
+pub trait Controller: Send {
+    /// Name used in outputs (`summary.json`'s `controller`).
+    fn name(&self) -> &str;
+    /// Reads a measurement and writes the command to hold until the next sample. `cmd` holds
+    /// the previous command on entry (zeros before the first sample).
+    fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Status;
+    /// Names of the controller's telemetry columns (SI units in the name, e.g. `gap_m`), asked
+    /// once before the run; they become columns of `diagnostics.csv` and entries of the summary.
+    fn telemetry_names(&self) -> Vec<String> {
+        Vec::new()
     }
-    /// Why the controller aborted, if it did.
-    fn abort_reason(&self) -> Option<AbortReason> {
-        None
-    }
-    /// The normal impedance in use, if any.
-    fn impedance(&self) -> Option<tuning::ImpedanceDerivation> {
-        None
-    }
-}
-
-/// Zero joint torques (a limp arm).
-#[derive(Debug, Clone, Default)]
-pub struct NoControl;
-
-impl Controller for NoControl {
-    fn name(&self) -> &'static str {
-        "none"
-    }
-    fn phase(&self) -> Phase {
-        Phase::Passive
-    }
-    fn update(&mut self, _m: &Measurement<'_>, tau: &mut DVector<f64>) {
-        tau.fill(0.0);
-    }
-}
-
-/// Joint PD to fixed angles: `τ = K_p (q_0 - q) - K_d q̇`.
-#[derive(Debug, Clone)]
-pub struct JointHold {
-    /// Held joint positions.
-    pub q0: DVector<f64>,
-    /// Stiffness per joint, N m/rad.
-    pub kp: DVector<f64>,
-    /// Damping per joint, N m s/rad.
-    pub kd: DVector<f64>,
-}
-
-impl Controller for JointHold {
-    fn name(&self) -> &'static str {
-        "joint_hold"
-    }
-    fn phase(&self) -> Phase {
-        Phase::Hold
-    }
-    fn update(&mut self, m: &Measurement<'_>, tau: &mut DVector<f64>) {
-        let s = &m.state.chaser;
-        for j in 0..tau.len() {
-            tau[j] = self.kp[j] * (self.q0[j] - s.q[j]) - self.kd[j] * s.qd[j];
-        }
+    /// Values of the telemetry columns at the last sample, in the order of
+    /// [`Controller::telemetry_names`] (`out` has that length). NaN for "not applicable".
+    fn telemetry(&self, out: &mut [f64]) {
+        let _ = out;
     }
 }

@@ -5,6 +5,7 @@
 //! Owns geometry only: no gains, no phases, no dynamics. Everything here is computed from
 //! measured poses and velocities of the tip and the target.
 
+use super::TargetMeasurement;
 use nalgebra::{Matrix3, UnitQuaternion, Vector2, Vector3};
 
 /// The desired contact, fixed in the target frame.
@@ -47,6 +48,33 @@ pub struct Bodies {
     pub a_t_w: Matrix3<f64>,
     /// Target angular velocity, rad/s.
     pub omega_t_w: Vector3<f64>,
+}
+
+impl Bodies {
+    /// The measured tip (point, velocity, attitude, angular velocity, inertial) and target.
+    pub fn new(
+        p_h_w: Vector3<f64>,
+        v_h_w: Vector3<f64>,
+        a_h_w: Matrix3<f64>,
+        omega_h_w: Vector3<f64>,
+        target: &TargetMeasurement,
+    ) -> Self {
+        Self {
+            p_h_w,
+            v_h_w,
+            a_h_w,
+            omega_h_w,
+            r_t_w: target.r_t_w,
+            v_t_w: target.v_t_w,
+            a_t_w: *target.quat_t_w.to_rotation_matrix().matrix(),
+            omega_t_w: target.omega_t_w,
+        }
+    }
+
+    /// `ω_t·τ_u` with `τ_u` in the target frame: < 0 while a push there brakes the spin.
+    pub fn spin_dot(&self, tau_u_t: &Vector3<f64>) -> f64 {
+        self.a_t_w.tr_mul(&self.omega_t_w).dot(tau_u_t)
+    }
 }
 
 /// Relative kinematics and task errors (method.md 4.2).
@@ -94,6 +122,20 @@ impl TaskFrame {
             approach_axis_e: approach_axis_e.try_normalize(1e-12)?,
             r_hd_t: Matrix3::identity(),
             tip_radius,
+        })
+    }
+
+    /// The frame of a task: for planar tasks the tangent is `ẑ × n` (the plane is x-y); spatial
+    /// tasks use `ẑ` as the helper axis unless the normal is along it, then `x̂`.
+    pub fn for_task(
+        p_c_t: Vector3<f64>,
+        n_t: Vector3<f64>,
+        approach_axis_e: Vector3<f64>,
+        tip_radius: f64,
+        planar: bool,
+    ) -> Option<Self> {
+        Self::new(p_c_t, n_t, Vector3::z(), approach_axis_e, tip_radius).or_else(|| {
+            (!planar).then(|| Self::new(p_c_t, n_t, Vector3::x(), approach_axis_e, tip_radius))?
         })
     }
 

@@ -3,7 +3,8 @@
 //!
 //! Owns closed-form tuning and one small 1-DOF integration; no controller state.
 
-use std::f64::consts::PI;
+use super::config::RestitutionModel;
+pub use crate::contact::zeta_for_restitution;
 
 /// Normal-direction impedance `M_d z̈ + D_d ż + K_d (z - z_ref) = λ`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,8 +24,8 @@ pub struct ImpedanceDerivation {
     pub impedance: Impedance,
     /// Desired restitution e_d, when derived from it.
     pub restitution: Option<f64>,
-    /// `"formula"` (no clamp) or `"clamped"` (push-only contact may open); `None` if given directly.
-    pub restitution_model: Option<&'static str>,
+    /// How ζ_c followed from e_d; `None` if the impedance was given directly.
+    pub restitution_model: Option<RestitutionModel>,
     /// Contact-mode damping ratio ζ_c = (D_d + c_c) / (2 √((K_d + k_c) M_d)).
     pub zeta_contact: f64,
     /// Free-mode damping ratio ζ_f = D_d / (2 √(K_d M_d)).
@@ -55,12 +56,6 @@ pub enum TuningError {
     /// The −c_c correction makes D_d negative (the contact alone is too damped).
     #[error("contact damping {0} N s/m alone exceeds the damping the restitution asks for")]
     NegativeDamping(f64),
-}
-
-/// Damping ratio of an unclamped linear impact with restitution `e`: `-ln e / √(π² + ln² e)`.
-pub fn zeta_for_restitution(e: f64) -> f64 {
-    let l = e.ln();
-    -l / (PI * PI + l * l).sqrt()
 }
 
 /// Restitution of a 1-DOF Kelvin–Voigt impact with damping ratio `zeta` when the force is
@@ -118,6 +113,12 @@ fn check(x: f64, ok: bool, what: &'static str) -> Result<f64, TuningError> {
 }
 
 impl ImpedanceDerivation {
+    /// The normal reference offset that makes a steady push of `f` newtons (method.md 4.3: the
+    /// impedance spring and the contact spring in series): `z_ref = -f (1/K_d + 1/k_c)`, m.
+    pub fn offset_for(&self, f: f64) -> f64 {
+        -f * (1.0 / self.impedance.stiffness + 1.0 / self.contact_stiffness)
+    }
+
     /// Describes given parameters against a contact of stiffness `k_c` and damping `c_c`.
     pub fn direct(imp: Impedance, k_c: f64, c_c: f64) -> Result<Self, TuningError> {
         check(imp.mass, imp.mass > 0.0, "impedance mass must be > 0")?;
@@ -210,7 +211,11 @@ impl ImpedanceDerivation {
             c_c,
         )?;
         out.restitution = Some(e_d);
-        out.restitution_model = Some(if clamped { "clamped" } else { "formula" });
+        out.restitution_model = Some(if clamped {
+            RestitutionModel::Clamped
+        } else {
+            RestitutionModel::Formula
+        });
         Ok(out)
     }
 }

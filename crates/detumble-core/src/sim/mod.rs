@@ -1,13 +1,16 @@
-//! The two-body world: chaser + tumbling target + tip contact, integrated by classical RK4 at a
-//! fixed step. Owns the coupled derivative (contact re-evaluated at every stage, joint torques
-//! held), the energy/momentum bookkeeping integrated alongside the state, and the per-step
-//! observation used for logging. Must not know about files or controllers' internals: the
-//! caller samples a [`crate::control::Controller`] once per control period and passes the held
-//! torque to [`step`].
+//! The two-body world and its closed loop. [`world`](WorldModel) owns the chaser + tumbling
+//! target + tip contact integrated by classical RK4 at a fixed step (contact re-evaluated at
+//! every stage, the command held), with the energy, momentum and impulse bookkeeping integrated
+//! alongside the state; [`Simulation`] owns the loop that samples a controller once per control
+//! period and hands every step to observers. Must not know about files.
 
+mod reduced_mass;
+mod simulation;
 mod world;
 
+pub use reduced_mass::reduced_mass_along_normal;
+pub use simulation::{Observer, Sample, SimSettings, Simulation, Stop};
 pub use world::{
     Accumulators, ContactSample, Observation, StepError, WorldData, WorldModel, WorldState,
-    observe, step, step_observed,
+    observe, step,
 };

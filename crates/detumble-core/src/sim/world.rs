@@ -2,12 +2,13 @@
 
 use crate::algo::{forward, kinematics, momentum};
 use crate::contact::{ContactLaw, Friction, Proximity, detect};
+use crate::control::Command;
 use crate::data::ChaserData;
 use crate::integrate::{Deriv, advance};
 use crate::model::ChaserModel;
 use crate::state::{ChaserLoads, ChaserState};
 use crate::target::TargetModel;
-use nalgebra::{DVector, Vector3, Vector6};
+use nalgebra::{Vector3, Vector6};
 
 /// Constants of a world.
 #[derive(Debug, Clone)]
@@ -37,6 +38,17 @@ pub struct Accumulators {
     pub lin_impulse_t_w: Vector3<f64>,
     /// Angular impulse on the target about its CoM ∫ (c - r_t) × f_t dt, inertial, N m s.
     pub ang_impulse_t_w: Vector3<f64>,
+    /// Work of the base actuators (thrusters and reaction wheels) on the chaser
+    /// ∫ (F_0·v_b + N_0·ω_b) dt, J.
+    pub w_base: f64,
+    /// External linear impulse (thrusters) ∫ F_0 dt, inertial, N s.
+    pub ext_impulse_w: Vector3<f64>,
+    /// External angular impulse (thrusters) about the inertial origin ∫ (r_b × F_0 + N_thr) dt,
+    /// N m s.
+    pub ext_ang_impulse_w: Vector3<f64>,
+    /// Angular momentum stored in the reaction wheels, inertial, N m s (they take the opposite
+    /// of the torque they apply to the base).
+    pub wheel_momentum_w: Vector3<f64>,
 }
 
 impl Accumulators {
@@ -46,6 +58,10 @@ impl Accumulators {
         self.impulse += h * d.impulse;
         self.lin_impulse_t_w += d.lin_impulse_t_w * h;
         self.ang_impulse_t_w += d.ang_impulse_t_w * h;
+        self.w_base += h * d.w_base;
+        self.ext_impulse_w += d.ext_impulse_w * h;
+        self.ext_ang_impulse_w += d.ext_ang_impulse_w * h;
+        self.wheel_momentum_w += d.wheel_momentum_w * h;
     }
 }
 
@@ -114,8 +130,6 @@ pub struct WorldData {
     kt: [Deriv; 4],
     ka: [Accumulators; 4],
     stage: WorldState,
-    observed: bool,
-    observed_t: f64,
 }
 
 impl WorldData {
@@ -144,8 +158,6 @@ impl WorldData {
             kt: [dt.clone(), dt.clone(), dt.clone(), dt],
             ka: [Accumulators::default(); 4],
             stage: init.clone(),
-            observed: false,
-            observed_t: f64::NAN,
         }
     }
 }
@@ -189,7 +201,7 @@ fn contact_at(
     }
 }
 
-/// Derivative of the whole world at `s` with joint torque `tau` held.
+/// Derivative of the whole world at `s` with the command `cmd` held.
 #[allow(clippy::too_many_arguments)]
 fn derivative(
     model: &WorldModel,
@@ -198,7 +210,7 @@ fn derivative(
     lc: &mut ChaserLoads,
     lt: &mut ChaserLoads,
     s: &WorldState,
-    tau: &DVector<f64>,
+    cmd: &Command,
     kc: &mut Deriv,
     kt: &mut Deriv,
     ka: &mut Accumulators,
@@ -213,8 +225,13 @@ fn derivative(
     let c = cs.prox.point_w;
     // On the tip: force f at c, i.e. moment (c - p_h) × f about the tip point.
     let m_h = (c - dc.tip_pos_w).cross(&f);
-    lc.tau.copy_from(tau);
+    lc.tau.copy_from(&cmd.tau);
     lc.f_h_w = Vector6::new(f.x, f.y, f.z, m_h.x, m_h.y, m_h.z);
+    // On the base: thrusters (external) and the wheels' reaction (internal), at the base CoM.
+    let f0 = cmd.base_force_w;
+    let n_wheel = s.chaser.quat_b_w * cmd.wheel_torque_b;
+    let n0 = cmd.base_torque_w + n_wheel;
+    lc.f_b_w = Vector6::new(f0.x, f0.y, f0.z, n0.x, n0.y, n0.z);
     // On the target: -f at c.
     let m_t = (c - s.target.r_b_w).cross(&(-f));
     lt.f_b_w = Vector6::new(-f.x, -f.y, -f.z, m_t.x, m_t.y, m_t.z);
@@ -224,8 +241,13 @@ fn derivative(
         .map_err(|pivot| StepError::Singular { t: s.t, pivot })?;
     kc.set(&s.chaser, &dc.udot);
     kt.set(&s.target, &dt.udot);
+    let ch = &s.chaser;
     *ka = Accumulators {
-        w_act: tau.dot(&s.chaser.qd),
+        w_act: cmd.tau.dot(&ch.qd),
+        w_base: f0.dot(&ch.v_b_w) + n0.dot(&ch.omega_b_w),
+        ext_impulse_w: f0,
+        ext_ang_impulse_w: ch.r_b_w.cross(&f0) + cmd.base_torque_w,
+        wheel_momentum_w: -n_wheel,
         w_contact: f.dot(&cs.v_rel_w),
         impulse: cs.lambda,
         lin_impulse_t_w: -f,
@@ -249,42 +271,41 @@ fn advance_world(
     dst.t = base.t + h;
 }
 
-/// One RK4 step of length `dt` with joint torques `tau` held (zero-order hold); the contact
+/// One RK4 step of length `dt` with the command `cmd` held (zero-order hold); the contact
 /// force is re-evaluated at every stage. On error the state is left as it was.
 pub fn step(
     model: &WorldModel,
     data: &mut WorldData,
     state: &mut WorldState,
-    tau: &DVector<f64>,
+    cmd: &Command,
     dt: f64,
 ) -> Result<(), StepError> {
-    data.observed = false;
-    step_inner(model, data, state, tau, dt)
+    step_inner(model, data, state, cmd, dt, None)
 }
 
-/// [`step`] for a state that [`observe`] has just seen, unchanged since: the first RK4 stage
-/// reuses the observation's kinematics and contact instead of recomputing them (bit-identical
-/// results, one kinematics pass fewer per step).
-pub fn step_observed(
+/// [`step`] for the state that [`observe`] has just seen, unchanged since: the first RK4
+/// stage reuses the observation's kinematics (left in `data` by `observe`) and its contact
+/// `seen` instead of recomputing them (bit-identical results, one kinematics pass fewer per
+/// step). Only [`super::Simulation`], which keeps that pairing, calls it.
+pub(crate) fn step_observed(
     model: &WorldModel,
     data: &mut WorldData,
     state: &mut WorldState,
-    tau: &DVector<f64>,
+    cmd: &Command,
     dt: f64,
+    seen: &ContactSample,
 ) -> Result<(), StepError> {
-    step_inner(model, data, state, tau, dt)
+    step_inner(model, data, state, cmd, dt, Some(*seen))
 }
 
 fn step_inner(
     model: &WorldModel,
     data: &mut WorldData,
     state: &mut WorldState,
-    tau: &DVector<f64>,
+    cmd: &Command,
     dt: f64,
+    pre: Option<ContactSample>,
 ) -> Result<(), StepError> {
-    let pre =
-        (data.observed && data.observed_t.to_bits() == state.t.to_bits()).then_some(data.contact);
-    data.observed = false;
     let WorldData {
         chaser: dc,
         target: dtg,
@@ -299,13 +320,13 @@ fn step_inner(
     let [c1, c2, c3, c4] = kc;
     let [t1, t2, t3, t4] = kt;
     let [a1, a2, a3, a4] = ka;
-    derivative(model, dc, dtg, lc, lt, state, tau, c1, t1, a1, pre)?;
+    derivative(model, dc, dtg, lc, lt, state, cmd, c1, t1, a1, pre)?;
     advance_world(state, c1, t1, a1, 0.5 * dt, stage);
-    derivative(model, dc, dtg, lc, lt, stage, tau, c2, t2, a2, None)?;
+    derivative(model, dc, dtg, lc, lt, stage, cmd, c2, t2, a2, None)?;
     advance_world(state, c2, t2, a2, 0.5 * dt, stage);
-    derivative(model, dc, dtg, lc, lt, stage, tau, c3, t3, a3, None)?;
+    derivative(model, dc, dtg, lc, lt, stage, cmd, c3, t3, a3, None)?;
     advance_world(state, c3, t3, a3, dt, stage);
-    derivative(model, dc, dtg, lc, lt, stage, tau, c4, t4, a4, None)?;
+    derivative(model, dc, dtg, lc, lt, stage, cmd, c4, t4, a4, None)?;
     c1.combine(c2, c3, c4);
     t1.combine(t2, t3, t4);
     a1.axpy(2.0, a2);
@@ -356,6 +377,10 @@ pub struct Observation {
     pub kinetic_energy: f64,
     /// Target rotational kinetic energy, J.
     pub target_rot_energy: f64,
+    /// Momentum in play (Σ over every body of |m v|), N s: the scale of `p_w`'s round-off.
+    pub p_content: f64,
+    /// Angular momentum in play (Σ over every body of |I ω| + |c × m v|), N m s.
+    pub l_content: f64,
 }
 
 /// Observes a state: contact, tip pose, totals of momentum and energy. Leaves the kinematics
@@ -363,8 +388,6 @@ pub struct Observation {
 pub fn observe(model: &WorldModel, data: &mut WorldData, s: &WorldState) -> Observation {
     let cs = contact_at(model, &mut data.chaser, &mut data.target, s);
     data.contact = cs;
-    data.observed = true;
-    data.observed_t = s.t;
     let a = momentum::momentum_energy(&model.chaser, &data.chaser);
     let b = momentum::momentum_energy(&model.target.body, &data.target);
     let w = s.target.omega_b_w;
@@ -376,5 +399,7 @@ pub fn observe(model: &WorldModel, data: &mut WorldData, s: &WorldState) -> Obse
         l_w: a.l_origin_w + b.l_origin_w,
         kinetic_energy: a.kinetic_energy + b.kinetic_energy,
         target_rot_energy: 0.5 * w.dot(&(data.target.inertia_w[0] * w)),
+        p_content: a.p_content + b.p_content,
+        l_content: a.l_content + b.l_content,
     }
 }

@@ -49,7 +49,7 @@ pub fn planar3() -> ChaserModel {
         .joint(j("j3", 1.0, rod(5.0, 0.5)))
         .tip(TipSpec {
             name: "tip".into(),
-            body: 3,
+            link: "j3_link".into(),
             rot: Matrix3::identity(),
             pos: Vector3::new(0.5, 0.0, 0.0),
         })
@@ -92,7 +92,11 @@ pub fn chain3d(n: usize, prismatic: &[usize], seed: u64) -> ChaserModel {
     }
     b.tip(TipSpec {
         name: "tip".into(),
-        body: n,
+        link: if n == 0 {
+            "base".into()
+        } else {
+            format!("l{}", n - 1)
+        },
         rot: rpy_to_matrix([0.1, 0.2, -0.3]),
         pos: Vector3::new(0.05, -0.02, 0.15),
     })
@@ -185,4 +189,11 @@ pub fn planar_world(damping: f64, mu: f64, omega_deg_s: f64) -> (WorldModel, Wor
             acc: Accumulators::default(),
         },
     )
+}
+
+/// A command holding joint torques `tau` (no base actuation).
+pub fn torques(tau: DVector<f64>) -> detumble_core::control::Command {
+    let mut c = detumble_core::control::Command::zeros(tau.len());
+    c.tau = tau;
+    c
 }

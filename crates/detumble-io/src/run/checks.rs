@@ -1,15 +1,16 @@
 //! What a run measures at every step for the acceptance criteria of method.md section 7:
 //! push-only contact, contact gaps, tracking error at the contact point, spin at and after
-//! FINISHED, target rotational energy, workspace, momentum and the energy balance. The
-//! summary reports these numbers; the tests check them.
+//! FINISHED, target rotational energy, workspace, momentum and the energy balance. An
+//! [`Observer`] of the simulation; the summary reports these numbers, the tests check them.
 //!
 //! Computed from the simulated state (not from the controller's own estimates), with the
 //! scenario's task frame when it has one, so every controller is measured the same way.
 
 use detumble_core::control::task::{Bodies, TaskFrame};
-use detumble_core::control::{Phase, Telemetry};
-use detumble_core::sim::{Observation, WorldState};
+use detumble_core::control::{End, Phase, TargetMeasurement};
+use detumble_core::sim::{Observation, Observer, Sample, WorldState};
 use nalgebra::{Matrix3, Vector3};
+use std::ops::ControlFlow;
 
 /// Per-step statistics of a run.
 #[derive(Debug, Clone)]
@@ -18,6 +19,12 @@ pub struct Monitor {
     /// Initial target angular velocity.
     pub omega0: Vector3<f64>,
     task: Option<TaskFrame>,
+    /// Whether the controller works in phases with a task (tracking errors then count in
+    /// DETUMBLE, else whenever in contact).
+    phased: bool,
+    /// Indices of the controller's `reach_m` and `sigma_min` telemetry, if it has them.
+    reach_col: Option<usize>,
+    sigma_col: Option<usize>,
     /// Largest λ.
     pub peak: f64,
     /// Largest λ while the controller is in DETUMBLE.
@@ -30,7 +37,7 @@ pub struct Monitor {
     pub force_without_contact: usize,
     /// First λ > 0.
     pub touchdown: Option<f64>,
-    /// First FINISHED.
+    /// When the controller reported FINISHED.
     pub finished: Option<f64>,
     in_contact: bool,
     /// Contact losses (λ > 0 -> λ = 0 transitions) before FINISHED.
@@ -53,46 +60,71 @@ pub struct Monitor {
     pub max_reach: Option<f64>,
     /// Smallest σ_min(J*) up to FINISHED (telemetry).
     pub min_sigma: Option<f64>,
-    /// Largest |P - P_0|.
+    /// Largest |P - P_0 - ∫F_ext|.
     pub dp: f64,
-    /// Largest |L - L_0|.
+    /// Largest |L + h_wheels - L_0 - ∫N_ext|.
     pub dl: f64,
-    /// Largest |T - T_0 - W_act - W_c|.
+    /// Largest |T - T_0 - W_act - W_c - W_base|.
     pub de: f64,
-    /// Largest |W_act|.
+    /// Largest |W_act| (and |W_base|).
     pub max_wact: f64,
-}
-
-fn bodies(s: &WorldState, o: &Observation) -> Bodies {
-    let z = Vector3::zeros();
-    Bodies {
-        p_h_w: o.tip_pos_w,
-        v_h_w: z,
-        a_h_w: o.tip_rot_w,
-        omega_h_w: z,
-        r_t_w: s.target.r_b_w,
-        v_t_w: z,
-        a_t_w: *s.target.quat_b_w.to_rotation_matrix().matrix(),
-        omega_t_w: s.target.omega_b_w,
-    }
+    /// Largest momentum in play, N s, and angular momentum in play, N m s (scales of P and L
+    /// when the method's own scales vanish).
+    pub p_content: f64,
+    /// See `p_content`.
+    pub l_content: f64,
+    /// Largest kinetic energy, J.
+    pub max_energy: f64,
+    /// Per telemetry column: (min, max, last) over the run's samples (NaN: never finite).
+    pub telemetry: Vec<(f64, f64, f64)>,
 }
 
 fn fmax(a: Option<f64>, b: f64) -> Option<f64> {
     Some(a.map_or(b, |a| a.max(b)))
 }
 
+/// The measured bodies as the checks see them: positions only (velocities are not needed).
+fn bodies(s: &WorldState, o: &Observation) -> Bodies {
+    let z = Vector3::zeros();
+    let target = TargetMeasurement::exact(&s.target);
+    Bodies::new(o.tip_pos_w, z, o.tip_rot_w, z, &target)
+}
+
+/// A relative error of `dev` against a scale: the method's scale (method.md 7.7 uses |L(0)| and
+/// the push impulse), unless it is negligible beside the momentum in play (`content`), e.g. a
+/// run that starts at rest and never touches; then the content.
+pub fn relative(dev: f64, method_scale: f64, content: f64) -> f64 {
+    let scale = if method_scale > 1e-6 * content {
+        method_scale
+    } else {
+        content
+    };
+    dev / scale.max(f64::MIN_POSITIVE)
+}
+
 impl Monitor {
-    /// Starts from the initial state and its observation; `task` is the scenario's task frame.
-    pub fn new(s: &WorldState, o: &Observation, task: Option<TaskFrame>) -> Self {
+    /// Starts from the initial state and its observation; `task` is the scenario's task frame,
+    /// `phased` whether the controller is a target-frame one, `telemetry` its column names.
+    pub fn new(
+        s: &WorldState,
+        o: &Observation,
+        task: Option<TaskFrame>,
+        phased: bool,
+        telemetry: &[String],
+    ) -> Self {
         let task = task.map(|mut t| {
             let b = bodies(s, o);
             t.align(&b.a_t_w.tr_mul(&b.a_h_w));
             t
         });
+        let col = |name: &str| telemetry.iter().position(|n| n == name);
         Self {
             o0: *o,
             omega0: s.target.omega_b_w,
             task,
+            phased,
+            reach_col: col("reach_m"),
+            sigma_col: col("sigma_min"),
             peak: 0.0,
             peak_detumble: 0.0,
             min_lambda: f64::INFINITY,
@@ -116,6 +148,10 @@ impl Monitor {
             dl: 0.0,
             de: 0.0,
             max_wact: 0.0,
+            p_content: 0.0,
+            l_content: 0.0,
+            max_energy: 0.0,
+            telemetry: vec![(f64::NAN, f64::NAN, f64::NAN); telemetry.len()],
         }
     }
 
@@ -124,8 +160,9 @@ impl Monitor {
         &self.o0
     }
 
-    /// Records one state after a step.
-    pub fn record(&mut self, s: &WorldState, o: &Observation, phase: Phase, tm: Option<Telemetry>) {
+    /// Records one sample.
+    pub fn record(&mut self, x: &Sample<'_>) {
+        let (s, o, phase) = (x.state, x.obs, x.phase);
         let c = &o.contact;
         let lam = c.lambda;
         self.peak = self.peak.max(lam);
@@ -138,6 +175,15 @@ impl Monitor {
             self.peak_detumble = self.peak_detumble.max(lam);
         }
         let t = s.t;
+        let spin = s.target.omega_b_w.norm();
+        // FINISHED first: a release on the same sample is the intended one, not a loss.
+        if let (Some((End::Finished, tf)), None) = (x.end, self.finished) {
+            self.finished = Some(tf);
+            self.spin_at_finish = Some(spin);
+            if let Some(g) = self.gap_start.take() {
+                self.longest_gap = self.longest_gap.max(t - g);
+            }
+        }
         if lam > 0.0 {
             self.touchdown.get_or_insert(t);
             self.in_contact = true;
@@ -147,7 +193,6 @@ impl Monitor {
         } else {
             if self.in_contact {
                 self.in_contact = false;
-                // Separation after FINISHED is the intended release, not a loss.
                 if self.finished.is_none() {
                     self.losses += 1;
                 }
@@ -156,22 +201,13 @@ impl Monitor {
                 self.gap_start = Some(t);
             }
         }
-        let spin = s.target.omega_b_w.norm();
-        if matches!(phase, Phase::Finished) && self.finished.is_none() {
-            self.finished = Some(t);
-            self.spin_at_finish = Some(spin);
-            if let Some(g) = self.gap_start.take() {
-                self.longest_gap = self.longest_gap.max(t - g);
-            }
-        }
         if self.finished.is_some() {
             self.max_spin_after_finish = fmax(self.max_spin_after_finish, spin);
         }
-        let phased = tm.is_some();
         if let Some(task) = &self.task {
             let b = bodies(s, o);
             let rel = task.relative(&b);
-            let stretch = if phased {
+            let stretch = if self.phased {
                 phase == Phase::Detumble
             } else {
                 lam > 0.0
@@ -180,29 +216,39 @@ impl Monitor {
                 self.max_y = fmax(self.max_y, rel.y.norm());
                 self.max_eo = fmax(self.max_eo, rel.e_o_t.norm());
             }
-            let spin_dot = b
-                .a_t_w
-                .tr_mul(&b.omega_t_w)
-                .dot(&task.torque_per_newton_t());
-            if spin_dot < 0.0 {
+            if b.spin_dot(&task.torque_per_newton_t()) < 0.0 {
                 let rise = o.target_rot_energy - self.ke_rot_prev;
                 self.ke_rot_max_rise = self.ke_rot_max_rise.max(rise);
             }
         }
         self.ke_rot_prev = o.target_rot_energy;
-        if let Some(m) = tm {
-            if self.finished.is_none() && !matches!(phase, Phase::Abort) {
-                self.max_reach = fmax(self.max_reach, m.reach);
-                self.min_sigma = Some(self.min_sigma.map_or(m.sigma_min, |a| a.min(m.sigma_min)));
+        if self.finished.is_none() && phase != Phase::Abort && !x.last {
+            if let Some(r) = self.reach_col.map(|k| x.telemetry[k]) {
+                self.max_reach = fmax(self.max_reach, r);
+            }
+            if let Some(m) = self.sigma_col.map(|k| x.telemetry[k]) {
+                self.min_sigma = Some(self.min_sigma.map_or(m, |a| a.min(m)));
             }
         }
-        let o0 = &self.o0;
-        self.dp = self.dp.max((o.p_w - o0.p_w).norm());
-        self.dl = self.dl.max((o.l_w - o0.l_w).norm());
-        self.max_wact = self.max_wact.max(s.acc.w_act.abs());
-        self.de = self
-            .de
-            .max((o.kinetic_energy - o0.kinetic_energy - s.acc.w_act - s.acc.w_contact).abs());
+        for (st, v) in self.telemetry.iter_mut().zip(x.telemetry) {
+            if v.is_finite() {
+                st.0 = if st.0.is_nan() { *v } else { st.0.min(*v) };
+                st.1 = if st.1.is_nan() { *v } else { st.1.max(*v) };
+            }
+            st.2 = *v;
+        }
+        let (o0, acc) = (&self.o0, &s.acc);
+        self.dp = self.dp.max((o.p_w - o0.p_w - acc.ext_impulse_w).norm());
+        self.dl = self
+            .dl
+            .max((o.l_w + acc.wheel_momentum_w - o0.l_w - acc.ext_ang_impulse_w).norm());
+        self.max_wact = self.max_wact.max(acc.w_act.abs()).max(acc.w_base.abs());
+        self.de = self.de.max(
+            (o.kinetic_energy - o0.kinetic_energy - acc.w_act - acc.w_contact - acc.w_base).abs(),
+        );
+        self.p_content = self.p_content.max(o.p_content);
+        self.l_content = self.l_content.max(o.l_content);
+        self.max_energy = self.max_energy.max(o.kinetic_energy);
     }
 
     /// Closes an open contact gap at the end of the run (time `t`).
@@ -215,6 +261,13 @@ impl Monitor {
     /// Torque per newton of push of the scenario's task, target frame.
     pub fn tau_u_t(&self) -> Option<Vector3<f64>> {
         self.task.as_ref().map(|t| t.torque_per_newton_t())
+    }
+}
+
+impl Observer for Monitor {
+    fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()> {
+        self.record(sample);
+        ControlFlow::Continue(())
     }
 }
 

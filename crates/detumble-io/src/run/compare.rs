@@ -1,9 +1,8 @@
 //! `detumble compare`: the same scenario under every controller (hybrid and the baselines of
 //! method.md 8), one output directory each, and one comparison table.
 
-use super::{OutputError, RunResult, run, write_atomic};
+use super::{OutputError, RunResult, Summary, run, write_atomic};
 use crate::scenario::{ControllerKind, Scenario};
-use serde_json::Value;
 use std::path::Path;
 
 /// One row of `comparison.csv`.
@@ -30,26 +29,18 @@ pub struct CompareRow {
 }
 
 impl CompareRow {
-    fn from_summary(s: &Value) -> Self {
-        let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+    /// The row of a run's summary.
+    pub fn from_summary(s: &Summary) -> Self {
         Self {
-            controller: s["controller"].as_str().unwrap_or("").into(),
-            outcome: s["outcome"].as_str().unwrap_or("").into(),
-            spin_ratio: f("spin_ratio"),
-            counter_rotating: {
-                let w = |k: &str| {
-                    (0..3)
-                        .map(|i| s[k][i].as_f64().unwrap_or(0.0))
-                        .collect::<Vec<_>>()
-                };
-                let (a, b) = (w("omega0_t_w_rad_s"), w("omega_final_t_w_rad_s"));
-                a.iter().zip(&b).map(|(x, y)| x * y).sum::<f64>() < 0.0
-            },
-            peak_force: f("peak_contact_force_n"),
-            impulse: f("contact_impulse_n_s"),
-            contact_losses: s["contact_losses"].as_u64().unwrap_or(0),
-            max_tangential_error: s["max_tangential_error_m"].as_f64(),
-            time_to_finished: s["checks"]["time_to_finished_s"].as_f64(),
+            controller: s.controller.clone(),
+            outcome: s.outcome.name().into(),
+            spin_ratio: s.spin_ratio.unwrap_or(f64::NAN),
+            counter_rotating: s.counter_rotating(),
+            peak_force: s.peak_contact_force_n,
+            impulse: s.contact_impulse_n_s,
+            contact_losses: s.contact_losses,
+            max_tangential_error: s.max_tangential_error_m,
+            time_to_finished: s.checks.time_to_finished_s,
         }
     }
 }

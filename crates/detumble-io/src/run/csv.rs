@@ -1,10 +1,10 @@
 //! The CSV files of a run: `timeseries.csv` (the documented column contract) and
-//! `diagnostics.csv` (work and impulse integrals, target-frame controllers' telemetry). Rows are formatted with `ryu` into a reused
-//! buffer: `write!` per value was half the run time.
+//! `diagnostics.csv` (work and impulse integrals, then the controller's own telemetry columns).
+//! The values of a row are taken from a [`Sample`] ([`state_values`], [`diag_values`]) on the
+//! simulation thread; the text is made on the writer thread ([`RowWriter`]), with `ryu` into a
+//! reused buffer: `write!` per value was half the run time.
 
-use detumble_core::control::{Phase, Telemetry};
-use detumble_core::sim::{Observation, WorldState};
-use nalgebra::DVector;
+use detumble_core::sim::Sample;
 use std::io::Write;
 
 /// CSV header for a chaser with `n` joints (the documented column contract, in order).
@@ -33,25 +33,80 @@ pub fn csv_header(n: usize) -> Vec<String> {
     h
 }
 
-/// Header of `diagnostics.csv`: the work and impulse integrals (RK4 states) and, for
-/// target-frame controllers, their telemetry at the sample (empty otherwise).
-pub const DIAG_HEADER: &str = "t_s,phase,w_act_j,w_contact_j,impulse_n_s,gap_m,z_cmd_m,tangential_error_m,orientation_error_rad,f_ref_n,lambda_n,spin_dot_rad_m_s,sigma_min,reach_m";
+/// The columns every `diagnostics.csv` starts with: time, phase and the work and impulse
+/// integrals (RK4 states). The controller's telemetry columns follow.
+pub const DIAG_FIXED: [&str; 5] = ["t_s", "phase", "w_act_j", "w_contact_j", "impulse_n_s"];
+
+/// Header of `diagnostics.csv` for a controller with these telemetry columns.
+pub fn diag_header(telemetry: &[String]) -> Vec<String> {
+    DIAG_FIXED
+        .iter()
+        .map(|s| s.to_string())
+        .chain(telemetry.iter().cloned())
+        .collect()
+}
+
+/// Appends the `timeseries.csv` values of a sample (every column but `t_s` and `phase`).
+pub fn state_values(x: &Sample<'_>, v: &mut Vec<f64>) {
+    let (s, o) = (x.state, x.obs);
+    let c = &s.chaser;
+    v.extend(c.r_b_w.iter());
+    v.extend([c.quat_b_w.w, c.quat_b_w.i, c.quat_b_w.j, c.quat_b_w.k]);
+    v.extend(
+        c.v_b_w
+            .iter()
+            .chain(c.omega_b_w.iter())
+            .chain(c.q.iter())
+            .chain(c.qd.iter())
+            .chain(x.command.tau.iter()),
+    );
+    v.extend(o.tip_pos_w.iter());
+    let t = &s.target;
+    v.extend(t.r_b_w.iter());
+    v.extend([t.quat_b_w.w, t.quat_b_w.i, t.quat_b_w.j, t.quat_b_w.k]);
+    v.extend(t.v_b_w.iter().chain(t.omega_b_w.iter()));
+    v.push(-o.contact.prox.depth);
+    v.extend((-o.contact.force_on_tip_w).iter());
+    v.extend(
+        o.contact
+            .prox
+            .point_w
+            .iter()
+            .chain(o.contact.prox.normal_w.iter()),
+    );
+    v.extend(o.p_w.iter().chain(o.l_w.iter()));
+    v.push(o.kinetic_energy);
+}
+
+/// Appends the `diagnostics.csv` values of a sample (every column but `t_s` and `phase`).
+pub fn diag_values(x: &Sample<'_>, v: &mut Vec<f64>) {
+    let a = &x.state.acc;
+    v.extend([a.w_act, a.w_contact, a.impulse]);
+    v.extend_from_slice(x.telemetry);
+}
 
 /// A reused row formatter.
 #[derive(Debug, Default)]
 pub struct RowWriter {
     line: String,
-    vals: Vec<f64>,
 }
 
 impl RowWriter {
-    fn emit(&mut self, out: &mut impl Write, t: f64, phase: Phase) -> std::io::Result<()> {
+    /// Writes one row: time, phase label, then `vals` (NaN as an empty field: "not
+    /// applicable"; infinities as `inf`/`-inf`).
+    pub fn row(
+        &mut self,
+        out: &mut impl Write,
+        t: f64,
+        phase: &str,
+        vals: &[f64],
+    ) -> std::io::Result<()> {
         let mut fmt = ryu::Buffer::new();
         self.line.clear();
         self.line.push_str(fmt.format(t));
         self.line.push(',');
-        self.line.push_str(phase.label());
-        for x in self.vals.iter() {
+        self.line.push_str(phase);
+        for x in vals {
             self.line.push(',');
             // Negative zero and non-finite values print as the CSV readers expect.
             let x = *x + 0.0;
@@ -65,74 +120,5 @@ impl RowWriter {
         }
         self.line.push('\n');
         out.write_all(self.line.as_bytes())
-    }
-
-    /// One `timeseries.csv` row.
-    pub fn state_row(
-        &mut self,
-        out: &mut impl Write,
-        phase: Phase,
-        s: &WorldState,
-        tau: &DVector<f64>,
-        o: &Observation,
-    ) -> std::io::Result<()> {
-        let v = &mut self.vals;
-        v.clear();
-        let c = &s.chaser;
-        v.extend(c.r_b_w.iter());
-        v.extend([c.quat_b_w.w, c.quat_b_w.i, c.quat_b_w.j, c.quat_b_w.k]);
-        v.extend(
-            c.v_b_w
-                .iter()
-                .chain(c.omega_b_w.iter())
-                .chain(c.q.iter())
-                .chain(c.qd.iter())
-                .chain(tau.iter()),
-        );
-        v.extend(o.tip_pos_w.iter());
-        let t = &s.target;
-        v.extend(t.r_b_w.iter());
-        v.extend([t.quat_b_w.w, t.quat_b_w.i, t.quat_b_w.j, t.quat_b_w.k]);
-        v.extend(t.v_b_w.iter().chain(t.omega_b_w.iter()));
-        v.push(-o.contact.prox.depth);
-        v.extend((-o.contact.force_on_tip_w).iter());
-        v.extend(
-            o.contact
-                .prox
-                .point_w
-                .iter()
-                .chain(o.contact.prox.normal_w.iter()),
-        );
-        v.extend(o.p_w.iter().chain(o.l_w.iter()));
-        v.push(o.kinetic_energy);
-        self.emit(out, s.t, phase)
-    }
-
-    /// One `diagnostics.csv` row.
-    pub fn diag_row(
-        &mut self,
-        out: &mut impl Write,
-        s: &WorldState,
-        phase: Phase,
-        m: Option<&Telemetry>,
-    ) -> std::io::Result<()> {
-        self.vals.clear();
-        self.vals
-            .extend([s.acc.w_act, s.acc.w_contact, s.acc.impulse]);
-        match m {
-            Some(m) => self.vals.extend([
-                m.gap,
-                m.z_cmd,
-                m.tangential_error,
-                m.orientation_error,
-                m.f_ref,
-                m.lambda,
-                m.spin_dot,
-                m.sigma_min,
-                m.reach,
-            ]),
-            None => self.vals.extend([f64::NAN; 9]),
-        }
-        self.emit(out, s.t, phase)
     }
 }

@@ -1,126 +1,410 @@
-//! `summary.json` of a run: the fields of the output contract, the impedance derivation, and
-//! the measured acceptance checks (method.md section 7) under `checks`.
+//! `summary.json` of a run as a typed struct ([`Summary`]): the fields of the output contract,
+//! the impedance derivation, the measured acceptance checks (method.md section 7) under
+//! `checks`, and the controller's telemetry ranges. `compare`, the CLI and the tests read this
+//! struct, never string keys.
+//!
+//! Non-finite numbers are written as `null` (JSON has no NaN) and read back as NaN.
 
-use super::checks::{Monitor, impulse_relations};
-use crate::scenario::Scenario;
-use detumble_core::control::{Controller, Phase, PushSchedule};
+use super::checks::{Monitor, impulse_relations, relative};
+use crate::scenario::{ContactNote, Scenario};
+use detumble_core::control::config::PushSchedule;
+use detumble_core::control::{End, HybridParams};
 use detumble_core::sim::WorldState;
-use nalgebra::Vector3;
-use serde_json::{Value, json};
+use serde::{Deserialize, Deserializer, Serialize};
 
-fn v3(v: &Vector3<f64>) -> Value {
-    json!([v.x, v.y, v.z])
+fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
-fn impedance_json(ctrl: &dyn Controller, sc: &Scenario) -> Value {
-    let Some(d) = ctrl.impedance() else {
-        return Value::Null;
-    };
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The controller reported FINISHED.
+    Finished,
+    /// Spin left and the controller sees no way to remove more.
+    Stalled,
+    /// The controller gave up (watchdog, refusal), or the simulation diverged.
+    Aborted,
+    /// The scenario's duration ran out without an end.
+    Timeout,
+    /// A guard found the run's own invariants broken: its numbers are not to be trusted.
+    Invalid,
+    /// Stopped by the user (SIGINT/SIGTERM).
+    Interrupted,
+}
+
+impl Outcome {
+    /// Name as in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Finished => "finished",
+            Self::Stalled => "stalled",
+            Self::Aborted => "aborted",
+            Self::Timeout => "timeout",
+            Self::Invalid => "invalid",
+            Self::Interrupted => "interrupted",
+        }
+    }
+}
+
+/// Momentum drift, relative.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MomentumDrift {
+    /// Largest |P - P_0 - ∫F_ext| over the scale (|P_0|, the push impulse, or the momentum in
+    /// play when those vanish).
+    #[serde(rename = "P_rel", deserialize_with = "nan_if_null")]
+    pub p_rel: f64,
+    /// Largest |L + h_wheels - L_0 - ∫N_ext| over |L_0| (or the angular momentum in play).
+    #[serde(rename = "L_rel", deserialize_with = "nan_if_null")]
+    pub l_rel: f64,
+}
+
+/// Where a derived impedance came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DerivedFrom {
+    /// e_d.
+    pub restitution: f64,
+    /// ζ_f.
+    pub free_damping_ratio: f64,
+    /// `formula` or `clamped`.
+    pub restitution_model: String,
+    /// The formulas.
+    pub formula: String,
+}
+
+/// The push schedule in use.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PushSummary {
+    /// `saturated` or `constant`.
+    pub schedule: String,
+    /// F_0 of schedule (A), N.
+    #[serde(rename = "F_0_n", skip_serializing_if = "Option::is_none", default)]
+    pub f_0_n: Option<f64>,
+    /// F_max of schedule (B), N.
+    #[serde(rename = "F_max_n", skip_serializing_if = "Option::is_none", default)]
+    pub f_max_n: Option<f64>,
+    /// T_d, s.
+    #[serde(rename = "T_d_s", skip_serializing_if = "Option::is_none", default)]
+    pub t_d_s: Option<f64>,
+    /// k_ω, N s/m.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub k_omega_n_s_m: Option<f64>,
+}
+
+/// The normal impedance of a target-frame controller (method.md 4.8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct ImpedanceSummary {
+    /// Virtual mass, kg.
+    pub M_d: f64,
+    /// Damping, N s/m.
+    pub D_d: f64,
+    /// Stiffness, N/m.
+    pub K_d: f64,
+    /// Contact-mode damping ratio.
+    pub zeta_contact: f64,
+    /// Free-mode damping ratio.
+    pub zeta_free: f64,
+    /// Contact-mode natural frequency, rad/s.
+    pub omega_contact_rad_s: f64,
+    /// k_c assumed, N/m.
+    pub contact_stiffness_n_m: f64,
+    /// c_c assumed, N s/m.
+    pub contact_damping_n_s_m: f64,
+    /// The derivation from a restitution, if so obtained.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub derived_from: Option<DerivedFrom>,
+    /// The push schedule.
+    pub push: PushSummary,
+    /// z_ref per newton of push, m/N.
+    pub z_ref_per_newton_m: f64,
+}
+
+/// Measured acceptance checks (method.md 7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checks {
+    /// `DETUMBLE` (target-frame controllers) or `contact` (others).
+    pub tracking_errors_over: String,
+    /// Smallest λ, N.
+    pub min_contact_force_n: Option<f64>,
+    /// Largest force on the target along the outward normal, N (≤ 0: push only).
+    pub max_target_force_along_normal_n: Option<f64>,
+    /// Steps with λ > 0 and no penetration.
+    pub steps_with_force_but_no_penetration: u64,
+    /// Largest λ in DETUMBLE, N.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub peak_contact_force_detumble_n: f64,
+    /// Longest λ = 0 interval between touch-down and FINISHED, s.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub longest_contact_gap_s: f64,
+    /// |ω_t| / |ω_0| at FINISHED.
+    pub spin_ratio_at_finished: Option<f64>,
+    /// Largest |ω_t| / |ω_0| from FINISHED on.
+    pub max_spin_ratio_after_finished: Option<f64>,
+    /// FINISHED minus touch-down, s.
+    pub time_to_finished_s: Option<f64>,
+    /// Largest one-step rise of the target's rotational energy while braking, J.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub target_rot_energy_max_rise_j: f64,
+    /// Largest |p_h - p_1| up to FINISHED (controller telemetry), m.
+    pub max_reach_m: Option<f64>,
+    /// Smallest σ_min(J*) up to FINISHED (controller telemetry).
+    pub min_sigma_jstar: Option<f64>,
+    /// Exact angular impulse relation, relative error.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub impulse_angular_rel: f64,
+    /// Exact linear impulse relation, relative error.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub impulse_linear_rel: f64,
+    /// Nominal lever-arm impulse estimate, relative error.
+    pub impulse_nominal_lever_rel: Option<f64>,
+}
+
+/// One telemetry column over the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TelemetryRange {
+    /// Column name.
+    pub name: String,
+    /// Smallest finite value.
+    pub min: Option<f64>,
+    /// Largest finite value.
+    pub max: Option<f64>,
+    /// Value at the last sample.
+    pub last: Option<f64>,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller name.
+    pub controller: String,
+    /// How the run ended.
+    pub outcome: Outcome,
+    /// Why it was aborted (or stalled).
+    pub abort_reason: Option<String>,
+    /// First λ > 0, s.
+    pub t_touchdown_s: Option<f64>,
+    /// FINISHED, s.
+    pub t_finished_s: Option<f64>,
+    /// Time of the last state, s.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub t_end_s: f64,
+    /// Initial target angular velocity, inertial, rad/s.
+    pub omega0_t_w_rad_s: [f64; 3],
+    /// Final target angular velocity, inertial, rad/s.
+    pub omega_final_t_w_rad_s: [f64; 3],
+    /// |ω_final| / |ω_0| (none without an initial spin).
+    pub spin_ratio: Option<f64>,
+    /// Largest λ, N.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub peak_contact_force_n: f64,
+    /// ∫λ dt, N s.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub contact_impulse_n_s: f64,
+    /// Contact losses before FINISHED.
+    pub contact_losses: u64,
+    /// Largest tangential error, m.
+    pub max_tangential_error_m: Option<f64>,
+    /// Largest attitude error, rad.
+    pub max_orientation_error_rad: Option<f64>,
+    /// Momentum drift.
+    pub momentum_drift: MomentumDrift,
+    /// Largest |T - T_0 - W_act - W_c - W_base| over max(T_0, |W_act|).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub energy_balance_rel: f64,
+    /// Normal impedance of a target-frame controller.
+    pub impedance: Option<ImpedanceSummary>,
+    /// Measured acceptance checks.
+    pub checks: Checks,
+    /// How the contact damping was obtained.
+    pub contact: ContactNote,
+    /// Step, s.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub dt_s: f64,
+    /// Wall time of the simulation loop (and the final drain of the CSV writer), s.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub wall_time_s: f64,
+    /// Simulated over wall time.
+    pub real_time_factor: Option<f64>,
+    /// Version of Detumble that wrote it.
+    pub detumble_version: String,
+    /// The controller's telemetry columns over the run.
+    #[serde(default)]
+    pub telemetry: Vec<TelemetryRange>,
+}
+
+impl Summary {
+    /// Whether the final spin points against the initial one (the push over-delivered).
+    pub fn counter_rotating(&self) -> bool {
+        let (a, b) = (self.omega0_t_w_rad_s, self.omega_final_t_w_rad_s);
+        a.iter().zip(&b).map(|(x, y)| x * y).sum::<f64>() < 0.0
+    }
+
+    /// Reads `summary.json` text.
+    pub fn from_json(text: &str) -> Result<Self, serde_json::Error> {
+        serde_json::from_str(text)
+    }
+
+    /// Pretty JSON with a final newline.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default() + "\n"
+    }
+}
+
+fn impedance(p: &HybridParams) -> ImpedanceSummary {
+    let d = &p.impedance;
     let i = d.impedance;
-    let mut v = json!({
-        "M_d": i.mass,
-        "D_d": i.damping,
-        "K_d": i.stiffness,
-        "zeta_contact": d.zeta_contact,
-        "zeta_free": d.zeta_free,
-        "omega_contact_rad_s": d.omega_contact,
-        "contact_stiffness_n_m": d.contact_stiffness,
-        "contact_damping_n_s_m": d.contact_damping,
-    });
-    if let (Some(e), Some(model)) = (d.restitution, d.restitution_model) {
-        v["derived_from"] = json!({
-            "restitution": e,
-            "free_damping_ratio": d.zeta_free,
-            "restitution_model": model,
-            "formula": "zeta_c from e (formula: -ln e / sqrt(pi^2 + ln^2 e); clamped: 1-DOF push-only impact); K_d = k_c / ((zeta_f/zeta_c)^2 - 1); D_d = 2 zeta_c sqrt((K_d + k_c) M_d) - c_c (method.md 4.8)",
-        });
+    let push = &p.push;
+    ImpedanceSummary {
+        M_d: i.mass,
+        D_d: i.damping,
+        K_d: i.stiffness,
+        zeta_contact: d.zeta_contact,
+        zeta_free: d.zeta_free,
+        omega_contact_rad_s: d.omega_contact,
+        contact_stiffness_n_m: d.contact_stiffness,
+        contact_damping_n_s_m: d.contact_damping,
+        derived_from: d.restitution.zip(d.restitution_model).map(|(e, m)| DerivedFrom {
+            restitution: e,
+            free_damping_ratio: d.zeta_free,
+            restitution_model: m.name().into(),
+            formula: "zeta_c from e (formula: -ln e / sqrt(pi^2 + ln^2 e); clamped: 1-DOF push-only impact); K_d = k_c / ((zeta_f/zeta_c)^2 - 1); D_d = 2 zeta_c sqrt((K_d + k_c) M_d) - c_c (method.md 4.8)".into(),
+        }),
+        push: match push.schedule {
+            PushSchedule::Constant => PushSummary {
+                schedule: "constant".into(),
+                f_0_n: Some(push.f_max_n),
+                f_max_n: None,
+                t_d_s: None,
+                k_omega_n_s_m: None,
+            },
+            PushSchedule::Saturated => PushSummary {
+                schedule: "saturated".into(),
+                f_0_n: None,
+                f_max_n: Some(push.f_max_n),
+                t_d_s: Some(push.t_d_s),
+                k_omega_n_s_m: Some(p.k_omega),
+            },
+        },
+        z_ref_per_newton_m: d.offset_for(1.0),
     }
-    if let Some(cfg) = &sc.controller.hybrid {
-        v["push"] = match cfg.push {
-            PushSchedule::Constant { force } => json!({ "schedule": "constant", "F_0_n": force }),
-            PushSchedule::Saturated { f_max, t_d } => {
-                let tu = cfg.contact_point_t.cross(&(-cfg.normal_t));
-                let inv = cfg.target_inertia_t.try_inverse().unwrap_or_default();
-                json!({ "schedule": "saturated", "F_max_n": f_max, "T_d_s": t_d,
-                        "k_omega_n_s_m": 1.0 / (t_d * tu.dot(&(inv * tu))) })
-            }
-        };
-        v["z_ref_per_newton_m"] = json!(-(1.0 / i.stiffness + 1.0 / d.contact_stiffness));
-    }
-    v
+}
+
+/// What ended the run, besides the controller.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunEnd {
+    /// The duration ran out (or the controller reported its end before).
+    Completed,
+    /// The simulation diverged.
+    Diverged(String),
+}
+
+/// The inputs of a summary that are not the monitor's.
+#[derive(Debug, Clone)]
+pub struct RunFacts<'a> {
+    /// The scenario.
+    pub scenario: &'a Scenario,
+    /// Controller name.
+    pub controller: &'a str,
+    /// Its resolved parameters, for a target-frame controller.
+    pub params: Option<&'a HybridParams>,
+    /// The end the controller reported, with its time.
+    pub end: Option<(&'a End, f64)>,
+    /// What else ended the run.
+    pub run_end: RunEnd,
+    /// The last state.
+    pub last: &'a WorldState,
+    /// Wall time, s.
+    pub wall: f64,
+    /// Telemetry column names.
+    pub telemetry: &'a [String],
 }
 
 /// The summary of a finished (or stopped) run.
-pub fn build(
-    sc: &Scenario,
-    ctrl: &dyn Controller,
-    mon: &Monitor,
-    s: &WorldState,
-    wall: f64,
-    sim_error: Option<String>,
-) -> Value {
+pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
+    let (sc, s) = (f.scenario, f.last);
     let o0 = mon.initial();
-    let omega0 = mon.omega0;
-    let w0 = omega0.norm();
-    let p_scale = o0.p_w.norm().max(s.acc.impulse).max(1e-300);
-    let l_scale = o0.l_w.norm().max(1e-300);
-    let e_scale = o0.kinetic_energy.max(mon.max_wact).max(1e-300);
-    let abort = ctrl.abort_reason().map(|r| r.to_string());
-    let (outcome, reason) = match (&sim_error, &abort, mon.finished) {
-        (Some(e), _, _) => ("aborted", Some(format!("simulation stopped: {e}"))),
-        (None, Some(r), _) => ("aborted", Some(r.clone())),
-        (None, None, Some(_)) if ctrl.phase() == Phase::Finished => ("finished", None),
-        _ => ("timeout", None),
+    let w0 = mon.omega0.norm();
+    let p_method = o0
+        .p_w
+        .norm()
+        .max(s.acc.impulse)
+        .max(s.acc.ext_impulse_w.norm());
+    let l_method = o0.l_w.norm().max(s.acc.ext_ang_impulse_w.norm());
+    let e_method = o0.kinetic_energy.max(mon.max_wact);
+    let (outcome, reason) = match (&f.run_end, f.end) {
+        (RunEnd::Diverged(e), _) => (Outcome::Aborted, Some(format!("simulation stopped: {e}"))),
+        (_, Some((End::Aborted(r), _))) => (Outcome::Aborted, Some(r.clone())),
+        (_, Some((End::Stalled(r), _))) => (Outcome::Stalled, Some(r.clone())),
+        (_, Some((End::Finished, _))) => (Outcome::Finished, None),
+        (RunEnd::Completed, None) => (Outcome::Timeout, None),
     };
-    let ratio = |x: f64| if w0 > 0.0 { json!(x / w0) } else { Value::Null };
-    let ir = impulse_relations(
-        &sc.initial,
-        s,
-        sc.model.target.body.base.mass,
-        &sc.model.target.body.base.inertia,
-        mon.tau_u_t(),
-    );
-    let opt = |x: Option<f64>| x.map_or(Value::Null, |v| json!(v));
-    json!({
-        "scenario": sc.name,
-        "controller": ctrl.name(),
-        "outcome": outcome,
-        "abort_reason": reason,
-        "t_touchdown_s": mon.touchdown,
-        "t_finished_s": mon.finished,
-        "t_end_s": s.t,
-        "omega0_t_w_rad_s": v3(&omega0),
-        "omega_final_t_w_rad_s": v3(&s.target.omega_b_w),
-        "spin_ratio": ratio(s.target.omega_b_w.norm()),
-        "peak_contact_force_n": mon.peak,
-        "contact_impulse_n_s": s.acc.impulse,
-        "contact_losses": mon.losses,
-        "max_tangential_error_m": opt(mon.max_y),
-        "max_orientation_error_rad": opt(mon.max_eo),
-        "momentum_drift": { "P_rel": mon.dp / p_scale, "L_rel": mon.dl / l_scale },
-        "energy_balance_rel": mon.de / e_scale,
-        "impedance": impedance_json(ctrl, sc),
-        "checks": {
-            "tracking_errors_over": if ctrl.impedance().is_some() { "DETUMBLE" } else { "contact" },
-            "min_contact_force_n": if mon.min_lambda.is_finite() { json!(mon.min_lambda) } else { Value::Null },
-            "max_target_force_along_normal_n": if mon.max_pull.is_finite() { json!(mon.max_pull) } else { Value::Null },
-            "steps_with_force_but_no_penetration": mon.force_without_contact,
-            "peak_contact_force_detumble_n": mon.peak_detumble,
-            "longest_contact_gap_s": mon.longest_gap,
-            "spin_ratio_at_finished": mon.spin_at_finish.map(|x| x / w0),
-            "max_spin_ratio_after_finished": mon.max_spin_after_finish.map(|x| x / w0),
-            "time_to_finished_s": match (mon.touchdown, mon.finished) { (Some(a), Some(b)) => json!(b - a), _ => Value::Null },
-            "target_rot_energy_max_rise_j": mon.ke_rot_max_rise,
-            "max_reach_m": opt(mon.max_reach),
-            "min_sigma_jstar": opt(mon.min_sigma),
-            "impulse_angular_rel": ir.angular_rel,
-            "impulse_linear_rel": ir.linear_rel,
-            "impulse_nominal_lever_rel": opt(ir.nominal_rel),
+    let ratio = |x: f64| (w0 > 0.0).then(|| x / w0);
+    let target = &sc.model.target.body.base;
+    let ir = impulse_relations(&sc.initial, s, target.mass, &target.inertia, mon.tau_u_t());
+    let finite = |x: f64| x.is_finite().then_some(x);
+    Summary {
+        scenario: sc.name.clone(),
+        controller: f.controller.into(),
+        outcome,
+        abort_reason: reason,
+        t_touchdown_s: mon.touchdown,
+        t_finished_s: mon.finished,
+        t_end_s: s.t,
+        omega0_t_w_rad_s: mon.omega0.into(),
+        omega_final_t_w_rad_s: s.target.omega_b_w.into(),
+        spin_ratio: ratio(s.target.omega_b_w.norm()),
+        peak_contact_force_n: mon.peak,
+        contact_impulse_n_s: s.acc.impulse,
+        contact_losses: mon.losses as u64,
+        max_tangential_error_m: mon.max_y,
+        max_orientation_error_rad: mon.max_eo,
+        momentum_drift: MomentumDrift {
+            p_rel: relative(mon.dp, p_method, mon.p_content),
+            l_rel: relative(mon.dl, l_method, mon.l_content),
         },
-        "contact": sc.contact_note,
-        "dt_s": sc.dt,
-        "wall_time_s": wall,
-        "real_time_factor": if wall > 0.0 { json!(s.t / wall) } else { Value::Null },
-        "detumble_version": env!("CARGO_PKG_VERSION"),
-    })
+        energy_balance_rel: relative(mon.de, e_method, mon.max_energy),
+        impedance: f.params.map(impedance),
+        checks: Checks {
+            tracking_errors_over: if f.params.is_some() {
+                "DETUMBLE"
+            } else {
+                "contact"
+            }
+            .into(),
+            min_contact_force_n: finite(mon.min_lambda),
+            max_target_force_along_normal_n: finite(mon.max_pull),
+            steps_with_force_but_no_penetration: mon.force_without_contact as u64,
+            peak_contact_force_detumble_n: mon.peak_detumble,
+            longest_contact_gap_s: mon.longest_gap,
+            spin_ratio_at_finished: mon.spin_at_finish.and_then(ratio),
+            max_spin_ratio_after_finished: mon.max_spin_after_finish.and_then(ratio),
+            time_to_finished_s: mon.touchdown.zip(mon.finished).map(|(a, b)| b - a),
+            target_rot_energy_max_rise_j: mon.ke_rot_max_rise,
+            max_reach_m: mon.max_reach,
+            min_sigma_jstar: mon.min_sigma,
+            impulse_angular_rel: ir.angular_rel,
+            impulse_linear_rel: ir.linear_rel,
+            impulse_nominal_lever_rel: ir.nominal_rel,
+        },
+        contact: sc.contact_note.clone(),
+        dt_s: sc.settings.dt,
+        wall_time_s: f.wall,
+        real_time_factor: (f.wall > 0.0).then(|| s.t / f.wall),
+        detumble_version: env!("CARGO_PKG_VERSION").into(),
+        telemetry: f
+            .telemetry
+            .iter()
+            .zip(&mon.telemetry)
+            .map(|(name, (lo, hi, last))| TelemetryRange {
+                name: name.clone(),
+                min: finite(*lo),
+                max: finite(*hi),
+                last: finite(*last),
+            })
+            .collect(),
+    }
 }

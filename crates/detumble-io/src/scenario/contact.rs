@@ -1,14 +1,36 @@
 //! The `[contact]` section of a scenario: the normal law (Kelvin–Voigt with damping given or
-//! derived from a restitution coefficient, or Hunt–Crossley) and the reduced mass that
-//! derivation uses.
+//! derived from a restitution coefficient with the core's reduced mass, or Hunt–Crossley) and
+//! the note on how its damping was obtained (the summary's `contact`).
 
 use crate::error::LoadError;
-use detumble_core::algo::forward;
-use detumble_core::contact::{ContactLaw, damping_for_restitution, detect};
+use detumble_core::contact::{ContactLaw, damping_for_restitution};
+use detumble_core::sim::reduced_mass_along_normal;
 use detumble_core::target::TargetModel;
-use detumble_core::{ChaserData, ChaserLoads, ChaserModel, ChaserState};
-use nalgebra::{Matrix3, Vector3, Vector6};
-use serde::Deserialize;
+use detumble_core::{ChaserModel, ChaserState};
+use serde::{Deserialize, Serialize};
+
+/// How the contact law's damping was obtained (`summary.json`'s `contact`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct ContactNote {
+    /// Kelvin–Voigt damping used, N s/m.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub damping_n_s_m: Option<f64>,
+    /// The restitution it was derived from.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub from_restitution: Option<f64>,
+    /// The reduced mass of the derivation, kg.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub effective_mass_kg: Option<f64>,
+    /// The formula of the derivation.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub formula: Option<String>,
+    /// Hunt–Crossley damping, s/m.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub hunt_crossley_damping_s_m: Option<f64>,
+    /// Hunt–Crossley exponent.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub exponent: Option<f64>,
+}
 
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
 #[serde(rename_all = "snake_case")]
@@ -40,18 +62,36 @@ pub(super) fn build_law(
     target_state: &ChaserState,
     tip_radius: f64,
     err: &dyn Fn(&str, String) -> LoadError,
-) -> Result<(ContactLaw, serde_json::Value), LoadError> {
-    let m_eff = effective_mass(chaser, chaser_state, target, target_state, tip_radius);
+) -> Result<(ContactLaw, ContactNote), LoadError> {
     let (law, contact_note) = match c.law {
         LawKind::KelvinVoigt => {
             let (damping, note) = match (c.damping_n_s_m, c.restitution) {
-                (Some(d), None) if d >= 0.0 => (d, serde_json::json!({ "damping_n_s_m": d })),
+                (Some(d), None) if d >= 0.0 && d.is_finite() => (
+                    d,
+                    ContactNote {
+                        damping_n_s_m: Some(d),
+                        ..ContactNote::default()
+                    },
+                ),
                 (None, Some(e)) if e > 0.0 && e <= 1.0 => {
+                    let m_eff = reduced_mass_along_normal(
+                        chaser,
+                        chaser_state,
+                        target,
+                        target_state,
+                        tip_radius,
+                    );
                     let d = damping_for_restitution(e, c.stiffness_n_m, m_eff);
+                    let formula = "zeta = -ln e / sqrt(pi^2 + ln^2 e), c = 2 zeta sqrt(k m*) (no-clamp formula, method.md 3.3)";
                     (
                         d,
-                        serde_json::json!({ "damping_n_s_m": d, "from_restitution": e, "effective_mass_kg": m_eff,
-                        "formula": "zeta = -ln e / sqrt(pi^2 + ln^2 e), c = 2 zeta sqrt(k m*) (no-clamp formula, method.md 3.3)" }),
+                        ContactNote {
+                            damping_n_s_m: Some(d),
+                            from_restitution: Some(e),
+                            effective_mass_kg: Some(m_eff),
+                            formula: Some(formula.into()),
+                            ..ContactNote::default()
+                        },
                     )
                 }
                 (Some(_), Some(_)) => {
@@ -83,7 +123,7 @@ pub(super) fn build_law(
             let damping = c.hunt_crossley_damping_s_m.unwrap_or(0.0);
             let exponent = c.exponent.unwrap_or(1.5);
             let exponent_ok = (exponent - 1.0).abs() < 1e-12 || (exponent - 1.5).abs() < 1e-12;
-            if !(damping >= 0.0 && exponent_ok) {
+            if !(damping >= 0.0 && damping.is_finite() && exponent_ok) {
                 return Err(err(
                     "contact",
                     "hunt_crossley needs hunt_crossley_damping_s_m >= 0 and exponent 1 or 1.5"
@@ -96,43 +136,13 @@ pub(super) fn build_law(
                     damping,
                     exponent,
                 },
-                serde_json::json!({ "hunt_crossley_damping_s_m": damping, "exponent": exponent }),
+                ContactNote {
+                    hunt_crossley_damping_s_m: Some(damping),
+                    exponent: Some(exponent),
+                    ..ContactNote::default()
+                },
             )
         }
     };
     Ok((law, contact_note))
-}
-
-/// Reduced mass along the initial contact normal: target `1/m + (r×n)ᵀ I⁻¹ (r×n)` and the limp
-/// chaser tip `n · (J H⁻¹ Jᵀ n)` (from one forward-dynamics solve with a unit tip force at rest).
-fn effective_mass(
-    chaser: &ChaserModel,
-    cs: &ChaserState,
-    target: &TargetModel,
-    ts: &ChaserState,
-    r: f64,
-) -> f64 {
-    let mut d = ChaserData::new(chaser);
-    let mut rest = cs.clone();
-    rest.v_b_w = Vector3::zeros();
-    rest.omega_b_w = Vector3::zeros();
-    rest.qd.fill(0.0);
-    forward::evaluate(chaser, &mut d, &rest);
-    let a_t = *ts.quat_b_w.to_rotation_matrix().matrix();
-    let prox = detect(&target.geometry, &ts.r_b_w, &a_t, &d.tip_pos_w, r);
-    let n = prox.normal_w;
-    let mut loads = ChaserLoads::zeros(chaser);
-    loads.f_h_w = Vector6::new(n.x, n.y, n.z, 0.0, 0.0, 0.0);
-    let tip_inv = match forward::solve_accelerations(chaser, &mut d, &loads) {
-        Ok(()) => {
-            let acc = &d.j_tip * &d.udot;
-            Vector3::new(acc[0], acc[1], acc[2]).dot(&n)
-        }
-        Err(_) => 0.0,
-    };
-    let i_w = a_t * target.body.base.inertia * a_t.transpose();
-    let rn = (prox.point_w - ts.r_b_w).cross(&n);
-    let target_inv = 1.0 / target.body.base.mass
-        + rn.dot(&(i_w.try_inverse().unwrap_or_else(Matrix3::zeros) * rn));
-    1.0 / (tip_inv + target_inv)
 }

@@ -4,17 +4,20 @@
 //! Paths in the scenario (the chaser URDF) are relative to the scenario file.
 
 mod contact;
-mod controller;
 
-pub use controller::{ControllerKind, ControllerSpec};
+pub use contact::ContactNote;
+pub use detumble_core::control::ControllerKind;
 
 use crate::error::LoadError;
 use crate::urdf::load_chaser;
 use contact::ContactSec;
 use detumble_core::ChaserState;
-use detumble_core::contact::{ContactLaw, Friction};
+use detumble_core::contact::Friction;
+use detumble_core::control::config::TaskMode;
+use detumble_core::control::task::TaskFrame;
+use detumble_core::control::{BuiltController, ConfigError, ControllerConfig, build_controller};
 use detumble_core::math::quat_from_wxyz;
-use detumble_core::sim::{Accumulators, WorldModel, WorldState};
+use detumble_core::sim::{Accumulators, SimSettings, WorldModel, WorldState};
 use detumble_core::target::{Geometry, TargetModel};
 use nalgebra::{DVector, Matrix3, UnitQuaternion, Vector3};
 use serde::Deserialize;
@@ -28,7 +31,7 @@ struct File {
     target: TargetSec,
     contact: ContactSec,
     sim: SimSec,
-    controller: controller::ControllerSec,
+    controller: ControllerConfig,
 }
 
 #[derive(Debug, Deserialize)]
@@ -104,22 +107,59 @@ struct SimSec {
 pub struct Scenario {
     /// Name (file stem unless given).
     pub name: String,
+    /// The file it was read from (for messages).
+    pub file: String,
     /// The world constants.
     pub model: WorldModel,
     /// Initial state.
     pub initial: WorldState,
-    /// Step, s.
-    pub dt: f64,
-    /// Duration, s.
-    pub duration: f64,
-    /// Controller sampling period as a whole number of steps.
-    pub control_every: usize,
-    /// Log every k-th step.
-    pub log_every: usize,
-    /// Controller choice and settings.
-    pub controller: ControllerSpec,
+    /// Step, duration, control and log rates.
+    pub settings: SimSettings,
+    /// The `[controller]` section.
+    pub controller: ControllerConfig,
     /// How the contact damping was obtained (for the summary).
-    pub contact_note: serde_json::Value,
+    pub contact_note: ContactNote,
+}
+
+impl Scenario {
+    /// The built-in controller `kind` with this scenario's settings, for its world. Errors
+    /// name the scenario file and the key (`controller.task`, ...).
+    pub fn build_controller(&self, kind: ControllerKind) -> Result<BuiltController, LoadError> {
+        let cfg = ControllerConfig {
+            kind,
+            ..self.controller.clone()
+        };
+        build_controller(
+            &cfg,
+            &self.model,
+            &self.initial,
+            self.settings.control_period(),
+        )
+        .map_err(|e| controller_error(&self.file, e))
+    }
+}
+
+impl Scenario {
+    /// The task frame of the scenario's `[controller.task]` (to measure tracking errors of any
+    /// controller against the same point).
+    pub fn task_frame(&self) -> Option<TaskFrame> {
+        let t = self.controller.task.as_ref()?;
+        TaskFrame::for_task(
+            Vector3::from(t.contact_point_t_m),
+            Vector3::from(t.normal_t).normalize(),
+            Vector3::from(t.approach_axis_e),
+            self.model.tip_radius,
+            t.mode == TaskMode::Planar,
+        )
+    }
+}
+
+fn controller_error(file: &str, e: ConfigError) -> LoadError {
+    LoadError::Field {
+        file: file.into(),
+        field: format!("controller.{}", e.key),
+        reason: e.reason,
+    }
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
@@ -280,8 +320,17 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
             ));
         }
     };
-    let target = TargetModel::new("target", mass, inertia, geometry)
-        .map_err(|e| err("target", e.to_string()))?;
+    let from_urdf_box = t.box_half_extents_m.is_none() && t.faces.is_none();
+    let target = TargetModel::new("target", mass, inertia, geometry).map_err(|e| {
+        match (&t.urdf, from_urdf_box) {
+            // The shape came from the URDF's collision box: the URDF is to blame.
+            (Some(u), true) => LoadError::Model {
+                file: dir.join(u).display().to_string(),
+                source: e,
+            },
+            _ => err("target", e.to_string()),
+        }
+    })?;
     let ti = &t.initial;
     let mut target_state = ChaserState::zeros(&target.body);
     target_state.r_b_w = Vector3::from(ti.r_w_m);
@@ -329,25 +378,19 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
     if log_every == 0 {
         return Err(err("sim.log_every", "must be >= 1".into()));
     }
-    let contact_damping = match law {
-        ContactLaw::KelvinVoigt { damping, .. } => damping,
-        ContactLaw::HuntCrossley { .. } => 0.0,
+    let settings = SimSettings {
+        dt: s.dt_s,
+        duration: s.duration_s,
+        control_every,
+        log_every,
     };
-    let controller = f.controller.resolve(&controller::Context {
-        file: &file,
-        contact_stiffness: c.stiffness_n_m,
-        contact_damping,
-        target_mass: mass,
-        target_inertia_t: inertia,
-        tip_radius: f.chaser.tip_radius_m,
-        dt_control: period,
-    })?;
     let name = f.name.clone().unwrap_or_else(|| {
         path.file_stem()
             .map_or("scenario".into(), |s| s.to_string_lossy().into_owned())
     });
-    Ok(Scenario {
+    let sc = Scenario {
         name,
+        file: file.clone(),
         model: WorldModel {
             chaser,
             target,
@@ -364,11 +407,22 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, LoadError> {
             target: target_state,
             acc: Accumulators::default(),
         },
-        dt: s.dt_s,
-        duration: s.duration_s,
-        control_every,
-        log_every,
-        controller,
+        settings,
+        controller: f.controller,
         contact_note,
-    })
+    };
+    // Every controller setting is checked now (against this world when there is a task), so a
+    // bad one is refused before anything runs.
+    sc.controller
+        .validate()
+        .map_err(|e| controller_error(&file, e))?;
+    if sc.controller.task.is_some() {
+        let kind = sc.controller.kind;
+        sc.build_controller(if kind.needs_task() {
+            kind
+        } else {
+            ControllerKind::Hybrid
+        })?;
+    }
+    Ok(sc)
 }

@@ -1,0 +1,161 @@
+//! The settings of a target-frame controller resolved against a world: the physical facts
+//! (tip radius, target mass and inertia, contact stiffness and damping) come from the
+//! [`WorldModel`], entered once; the impedance is derived (method.md 4.8); the task frame, the
+//! torque per newton `τ_u` and the push gain `k_ω` are computed once here, so every consumer
+//! (the controller, the summary) reads the same numbers.
+//!
+//! Owns no state of a run.
+
+use super::config::{
+    ApproachConfig, ConfigError, ControllerConfig, GainsConfig, PushConfig, PushSchedule,
+    RestitutionModel, TaskConfig, TaskMode, WatchdogConfig,
+};
+use super::task::TaskFrame;
+use super::tuning::{Impedance, ImpedanceDerivation};
+use crate::contact::ContactLaw;
+use crate::sim::WorldModel;
+use nalgebra::{Matrix3, Vector3};
+
+/// Everything a target-frame controller needs, resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HybridParams {
+    /// The task as configured.
+    pub task: TaskConfig,
+    /// The task frame built from it (normal and tangents normalised).
+    pub frame: TaskFrame,
+    /// Normal impedance and how it was obtained.
+    pub impedance: ImpedanceDerivation,
+    /// Inner normal loop gains (k_pn s⁻², k_dn s⁻¹) from `gains.inner_omega_rad_s`/`inner_zeta`.
+    pub inner: (f64, f64),
+    /// Loop gains.
+    pub gains: GainsConfig,
+    /// Push schedule.
+    pub push: PushConfig,
+    /// `k_ω` of schedule (B), N s/m (0 for schedule A).
+    pub k_omega: f64,
+    /// Torque on the target per newton of push at the task's point, target frame, m.
+    pub tau_u_t: Vector3<f64>,
+    /// Approach.
+    pub approach: ApproachConfig,
+    /// Watchdogs.
+    pub watchdog: WatchdogConfig,
+    /// Target mass (for the recoil feed-forward), kg.
+    pub target_mass: f64,
+    /// Target inertia about its CoM, target frame, kg m².
+    pub target_inertia_t: Matrix3<f64>,
+    /// Inverse of `target_inertia_t`.
+    pub target_inertia_inv_t: Matrix3<f64>,
+    /// Controller sampling period, s.
+    pub dt: f64,
+}
+
+impl HybridParams {
+    /// Resolves `cfg` (which must have a task) against the world `world` for a controller
+    /// sampled every `period` seconds. Errors name the key of the setting that cannot work.
+    pub fn for_world(
+        cfg: &ControllerConfig,
+        world: &WorldModel,
+        period: f64,
+    ) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        if !(period > 0.0 && period.is_finite()) {
+            return Err(ConfigError::new(
+                "control_period_s",
+                format!("must be > 0 (got {period})"),
+            ));
+        }
+        let task = cfg.task.clone().ok_or_else(|| {
+            ConfigError::new(
+                "task",
+                format!("controller '{}' needs a task", cfg.kind.name()),
+            )
+        })?;
+        let chaser = &world.chaser;
+        if chaser.tip.is_none() {
+            return Err(ConfigError::new(
+                "task",
+                "the chaser has no tip to push with",
+            ));
+        }
+        let planar = task.mode == TaskMode::Planar;
+        if planar && chaser.n() != 3 {
+            return Err(ConfigError::new(
+                "task.mode",
+                format!(
+                    "planar task: the chaser has {} joints; a planar task needs exactly 3",
+                    chaser.n()
+                ),
+            ));
+        }
+        let normal = Vector3::from(task.normal_t).normalize();
+        let frame = TaskFrame::for_task(
+            Vector3::from(task.contact_point_t_m),
+            normal,
+            Vector3::from(task.approach_axis_e),
+            world.tip_radius,
+            planar,
+        )
+        .ok_or_else(|| ConfigError::new("task.normal_t", "cannot build a task frame"))?;
+        let (k_world, c_world) = match world.law {
+            ContactLaw::KelvinVoigt { stiffness, damping } => (stiffness, damping),
+            ContactLaw::HuntCrossley { stiffness, .. } => (stiffness, 0.0),
+        };
+        let im = &cfg.impedance;
+        let k_c = im.contact_stiffness_n_m.unwrap_or(k_world);
+        let c_c = im.contact_damping_n_s_m.unwrap_or(c_world);
+        let impedance = match (im.stiffness_n_m, im.damping_n_s_m) {
+            (Some(k), Some(d)) => ImpedanceDerivation::direct(
+                Impedance {
+                    mass: im.mass_kg,
+                    damping: d,
+                    stiffness: k,
+                },
+                k_c,
+                c_c,
+            ),
+            _ => ImpedanceDerivation::from_restitution(
+                im.mass_kg,
+                im.restitution.unwrap_or(0.1),
+                im.free_damping_ratio.unwrap_or(3.0),
+                k_c,
+                c_c,
+                im.restitution_model == RestitutionModel::Clamped,
+            ),
+        }
+        .map_err(|e| ConfigError::new("impedance", e.to_string()))?;
+        let target = &world.target.body.base;
+        let target_inertia_inv_t = target
+            .inertia
+            .try_inverse()
+            .ok_or_else(|| ConfigError::new("task", "the target inertia is not invertible"))?;
+        let tau_u_t = frame.torque_per_newton_t();
+        let k_omega = match cfg.push.schedule {
+            PushSchedule::Saturated => {
+                1.0 / (cfg.push.t_d_s * tau_u_t.dot(&(target_inertia_inv_t * tau_u_t)))
+            }
+            PushSchedule::Constant => 0.0,
+        };
+        let (w, z) = (cfg.gains.inner_omega_rad_s, cfg.gains.inner_zeta);
+        Ok(Self {
+            task,
+            frame,
+            impedance,
+            inner: (w * w, 2.0 * z * w),
+            gains: cfg.gains.clone(),
+            push: cfg.push.clone(),
+            k_omega,
+            tau_u_t,
+            approach: cfg.approach.clone(),
+            watchdog: cfg.watchdog.clone(),
+            target_mass: target.mass,
+            target_inertia_t: target.inertia,
+            target_inertia_inv_t,
+            dt: period,
+        })
+    }
+
+    /// Whether the task is planar.
+    pub fn planar(&self) -> bool {
+        self.task.mode == TaskMode::Planar
+    }
+}
