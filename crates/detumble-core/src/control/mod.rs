@@ -7,6 +7,7 @@
 pub mod config;
 pub mod hybrid;
 pub mod resolve;
+pub mod select;
 pub mod task;
 pub mod tuning;
 
