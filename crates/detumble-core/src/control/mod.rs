@@ -21,6 +21,7 @@ pub mod normal;
 pub mod params;
 pub mod pid;
 pub mod resolve;
+pub mod select;
 pub mod simple;
 pub mod supervisor;
 pub mod task;
