@@ -10,6 +10,7 @@ pub mod atomic;
 pub mod error;
 pub mod inline_chaser;
 pub mod inspect;
+pub mod outdir;
 pub mod run;
 pub mod scenario;
 pub mod urdf;
