@@ -14,7 +14,7 @@ mod summary;
 
 pub use checks::{ImpulseRelations, Monitor, impulse_relations};
 pub use compare::{CompareRow, compare, comparison_csv};
-pub use csv::{DIAG_FIXED, RowWriter, csv_header, diag_header};
+pub use csv::{DIAG_FIXED, RowWriter, csv_header, diag_header, diag_values, state_values};
 pub use log::CsvLog;
 pub use summary::{
     Checks, ImpedanceSummary, MomentumDrift, Outcome, PushSummary, RunEnd, RunFacts, Summary,
