@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod atomic;
+pub mod edit;
 pub mod error;
 pub mod inline_chaser;
 pub mod inspect;

@@ -13,6 +13,9 @@ use nalgebra::{Matrix3, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
 
+/// Largest URDF text, bytes.
+pub const MAX_URDF_BYTES: usize = 16 << 20;
+
 /// Loads a chaser from a URDF file; `tip` names the link whose frame is the end tip.
 pub fn load_chaser(path: &Path, tip: Option<&str>) -> Result<ChaserModel, LoadError> {
     let file = path.display().to_string();
@@ -267,7 +270,13 @@ pub fn load_target(path: &Path) -> Result<TargetInertial, LoadError> {
         file: file.clone(),
         reason: e.to_string(),
     })?;
-    let robot = urdf_rs::read_from_string(&text).map_err(|e| LoadError::Urdf {
+    target_from_str(&text, &file)
+}
+
+/// [`load_target`] from URDF text; `file` is only used in error messages.
+pub fn target_from_str(text: &str, file: &str) -> Result<TargetInertial, LoadError> {
+    let file = file.to_string();
+    let robot = urdf_rs::read_from_string(text).map_err(|e| LoadError::Urdf {
         file: file.clone(),
         reason: first_line(&e.to_string()),
     })?;

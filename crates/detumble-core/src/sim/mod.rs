@@ -4,12 +4,15 @@
 //! alongside the state; [`Simulation`] owns the loop that samples a controller once per control
 //! period and hands every step to observers. Must not know about files.
 
+mod guards;
 mod reduced_mass;
 mod simulation;
+pub mod stability;
 mod world;
 
 pub use reduced_mass::reduced_mass_along_normal;
-pub use simulation::{Observer, Sample, SimSettings, Simulation, Stop};
+pub use guards::{GuardTrip, Guards, Residuals, Scales, relative};
+pub use simulation::{Halt, Observer, Sample, SimSettings, Simulation, Stop};
 pub use world::{
     Accumulators, ContactSample, Observation, StepError, WorldData, WorldModel, WorldState,
     observe, step,

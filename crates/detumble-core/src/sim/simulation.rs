@@ -7,6 +7,7 @@
 //! pairing of [`super::observe`] with the next step is private here). Must not know about files:
 //! observers do the I/O.
 
+use super::guards::{GuardState, GuardTrip, Guards};
 use super::world::{self, Observation, StepError, WorldData, WorldModel, WorldState, observe};
 use crate::control::{
     Command, ConfigError, Controller, End, Measurement, Phase, TargetMeasurement,
@@ -24,6 +25,8 @@ pub struct SimSettings {
     pub control_every: usize,
     /// Observers see a logged sample every this many steps (and the final state).
     pub log_every: usize,
+    /// Invariant guards (`None`: unguarded, for tests that want to watch a run break).
+    pub guards: Option<Guards>,
 }
 
 impl SimSettings {
@@ -34,6 +37,7 @@ impl SimSettings {
             duration,
             control_every: 1,
             log_every: 1,
+            guards: Some(Guards::default()),
         }
     }
 
@@ -66,6 +70,9 @@ impl SimSettings {
         }
         if self.log_every == 0 {
             return Err(ConfigError::new("log_every", "must be >= 1"));
+        }
+        if let Some(g) = &self.guards {
+            g.validate()?;
         }
         Ok(())
     }
@@ -110,6 +117,24 @@ impl<F: FnMut(&Sample<'_>) -> ControlFlow<()>> Observer for F {
     }
 }
 
+/// Why a run cannot go on: the physics broke.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Halt {
+    /// A step diverged (non-finite state, H* no longer positive definite).
+    Diverged(StepError),
+    /// An invariant guard tripped.
+    Invalid(GuardTrip),
+}
+
+impl std::fmt::Display for Halt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Halt::Diverged(e) => write!(f, "{e}"),
+            Halt::Invalid(g) => write!(f, "{g}"),
+        }
+    }
+}
+
 /// Why [`Simulation::run`] returned.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Stop {
@@ -117,8 +142,9 @@ pub enum Stop {
     Completed,
     /// An observer stopped the run (after the last sample it saw; nothing was stepped after).
     Observer,
-    /// A step diverged; the state is the last good one, which observers have seen.
-    Diverged(StepError),
+    /// The physics broke; the state is the last one stepped to (for a divergence, the last good
+    /// one), which observers have seen.
+    Halted(Halt),
 }
 
 /// A world with its controller.
@@ -137,7 +163,8 @@ pub struct Simulation {
     settings: SimSettings,
     step: u64,
     steps: u64,
-    diverged: Option<StepError>,
+    halted: Option<Halt>,
+    guards: Option<GuardState>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -173,7 +200,9 @@ impl Simulation {
         let mut data = WorldData::new(&model, &initial);
         let obs = observe(&model, &mut data, &initial);
         let telemetry_names = controller.telemetry_names();
+        let guards = settings.guards.clone().map(|g| GuardState::new(g, &obs));
         Ok(Self {
+            guards,
             meas: Measurement::zeros(&model.chaser),
             cmd: Command::zeros(n),
             phase: Phase::Passive,
@@ -183,7 +212,7 @@ impl Simulation {
             steps: settings.steps(),
             settings,
             step: 0,
-            diverged: None,
+            halted: None,
             controller,
             obs,
             data,
@@ -236,6 +265,14 @@ impl Simulation {
     pub fn total_steps(&self) -> u64 {
         self.steps
     }
+    /// Largest relative energy-balance residual the guards have seen at their checks.
+    pub fn worst_energy_residual(&self) -> Option<f64> {
+        self.guards.as_ref().map(|g| g.worst_energy)
+    }
+    /// The guards' settings, if the run is guarded.
+    pub fn guards(&self) -> Option<&Guards> {
+        self.guards.as_ref().map(|g| &g.cfg)
+    }
 
     /// The measurement of the current state (an exact sensor).
     fn measure(&mut self) {
@@ -281,14 +318,12 @@ impl Simulation {
     }
 
     /// One step: samples the controller if a control period starts, shows the sample to the
-    /// observers, then integrates. `Ok(Break)` when an observer stopped the run (nothing was
-    /// stepped); `Err` when the step diverged (the state stays the last good one).
-    pub fn advance(
-        &mut self,
-        observers: &mut [&mut dyn Observer],
-    ) -> Result<ControlFlow<()>, StepError> {
-        if let Some(e) = &self.diverged {
-            return Err(e.clone());
+    /// observers, then integrates and checks the invariants. `Ok(Break)` when an observer
+    /// stopped the run (nothing was stepped); `Err` when the physics broke (the step diverged:
+    /// the state stays the last good one; or a guard tripped on the new state).
+    pub fn advance(&mut self, observers: &mut [&mut dyn Observer]) -> Result<ControlFlow<()>, Halt> {
+        if let Some(h) = &self.halted {
+            return Err(h.clone());
         }
         let k = self.step;
         if k % self.settings.control_every as u64 == 0 {
@@ -315,12 +350,27 @@ impl Simulation {
             self.settings.dt,
             &seen,
         ) {
-            self.diverged = Some(e.clone());
-            return Err(e);
+            return Err(self.halt(Halt::Diverged(e)));
         }
         self.obs = observe(&self.model, &mut self.data, &self.state);
         self.step += 1;
+        self.check(false)?;
         Ok(ControlFlow::Continue(()))
+    }
+
+    fn halt(&mut self, h: Halt) -> Halt {
+        self.halted = Some(h.clone());
+        h
+    }
+
+    fn check(&mut self, force: bool) -> Result<(), Halt> {
+        let Some(g) = &mut self.guards else {
+            return Ok(());
+        };
+        match g.step(self.step, &self.obs, &self.state.acc, self.state.t, force) {
+            Ok(()) => Ok(()),
+            Err(trip) => Err(self.halt(Halt::Invalid(trip))),
+        }
     }
 
     /// Advances until `t` (rounded to whole steps, at most the run's duration). Returns
@@ -329,7 +379,7 @@ impl Simulation {
         &mut self,
         t: f64,
         observers: &mut [&mut dyn Observer],
-    ) -> Result<ControlFlow<()>, StepError> {
+    ) -> Result<ControlFlow<()>, Halt> {
         let target = ((t / self.settings.dt).round().max(0.0) as u64).min(self.steps);
         while self.step < target {
             if self.advance(observers)?.is_break() {
@@ -343,8 +393,11 @@ impl Simulation {
     pub fn run(&mut self, observers: &mut [&mut dyn Observer]) -> Stop {
         match self.run_until(self.settings.duration, observers) {
             Ok(ControlFlow::Break(())) => Stop::Observer,
-            Err(e) => Stop::Diverged(e),
+            Err(h) => Stop::Halted(h),
             Ok(ControlFlow::Continue(())) => {
+                if let Err(h) = self.check(true) {
+                    return Stop::Halted(h);
+                }
                 let _ = self.emit(observers, true, true);
                 Stop::Completed
             }

@@ -8,7 +8,7 @@
 
 use detumble_core::control::task::{Bodies, TaskFrame};
 use detumble_core::control::{End, Phase, TargetMeasurement};
-use detumble_core::sim::{Observation, Observer, Sample, WorldState};
+use detumble_core::sim::{Observation, Observer, Residuals, Sample, Scales, WorldState};
 use nalgebra::{Matrix3, Vector3};
 use std::ops::ControlFlow;
 
@@ -60,21 +60,10 @@ pub struct Monitor {
     pub max_reach: Option<f64>,
     /// Smallest σ_min(J*) up to FINISHED (telemetry).
     pub min_sigma: Option<f64>,
-    /// Largest |P - P_0 - ∫F_ext|.
-    pub dp: f64,
-    /// Largest |L + h_wheels - L_0 - ∫N_ext|.
-    pub dl: f64,
-    /// Largest |T - T_0 - W_act - W_c - W_base|.
-    pub de: f64,
-    /// Largest |W_act| (and |W_base|).
-    pub max_wact: f64,
-    /// Largest momentum in play, N s, and angular momentum in play, N m s (scales of P and L
-    /// when the method's own scales vanish).
-    pub p_content: f64,
-    /// See `p_content`.
-    pub l_content: f64,
-    /// Largest kinetic energy, J.
-    pub max_energy: f64,
+    /// Largest residuals of the momentum and energy balances.
+    pub residuals: Residuals,
+    /// Running maxima of the scales they are measured against.
+    pub scales: Scales,
     /// Per telemetry column: (min, max, last) over the run's samples (NaN: never finite).
     pub telemetry: Vec<(f64, f64, f64)>,
 }
@@ -88,18 +77,6 @@ fn bodies(s: &WorldState, o: &Observation) -> Bodies {
     let z = Vector3::zeros();
     let target = TargetMeasurement::exact(&s.target);
     Bodies::new(o.tip_pos_w, z, o.tip_rot_w, z, &target)
-}
-
-/// A relative error of `dev` against a scale: the method's scale (method.md 7.7 uses |L(0)| and
-/// the push impulse), unless it is negligible beside the momentum in play (`content`), e.g. a
-/// run that starts at rest and never touches; then the content.
-pub fn relative(dev: f64, method_scale: f64, content: f64) -> f64 {
-    let scale = if method_scale > 1e-6 * content {
-        method_scale
-    } else {
-        content
-    };
-    dev / scale.max(f64::MIN_POSITIVE)
 }
 
 impl Monitor {
@@ -144,13 +121,12 @@ impl Monitor {
             ke_rot_max_rise: 0.0,
             max_reach: None,
             min_sigma: None,
-            dp: 0.0,
-            dl: 0.0,
-            de: 0.0,
-            max_wact: 0.0,
-            p_content: 0.0,
-            l_content: 0.0,
-            max_energy: 0.0,
+            residuals: Residuals {
+                dp: 0.0,
+                dl: 0.0,
+                de: 0.0,
+            },
+            scales: Scales::default(),
             telemetry: vec![(f64::NAN, f64::NAN, f64::NAN); telemetry.len()],
         }
     }
@@ -237,18 +213,18 @@ impl Monitor {
             }
             st.2 = *v;
         }
-        let (o0, acc) = (&self.o0, &s.acc);
-        self.dp = self.dp.max((o.p_w - o0.p_w - acc.ext_impulse_w).norm());
-        self.dl = self
-            .dl
-            .max((o.l_w + acc.wheel_momentum_w - o0.l_w - acc.ext_ang_impulse_w).norm());
-        self.max_wact = self.max_wact.max(acc.w_act.abs()).max(acc.w_base.abs());
-        self.de = self.de.max(
-            (o.kinetic_energy - o0.kinetic_energy - acc.w_act - acc.w_contact - acc.w_base).abs(),
-        );
-        self.p_content = self.p_content.max(o.p_content);
-        self.l_content = self.l_content.max(o.l_content);
-        self.max_energy = self.max_energy.max(o.kinetic_energy);
+        let r = Residuals::of(&self.o0, o, &s.acc);
+        let m = &mut self.residuals;
+        m.dp = m.dp.max(r.dp);
+        m.dl = m.dl.max(r.dl);
+        m.de = m.de.max(r.de);
+        self.scales.update(o, &s.acc);
+    }
+
+    /// Relative residuals (P, L, energy) of the whole run so far, at the last state's integrals.
+    pub fn relative_residuals(&self, last: &WorldState) -> [f64; 3] {
+        self.scales
+            .relative(&self.o0, &last.acc, &self.residuals)
     }
 
     /// Closes an open contact gap at the end of the run (time `t`).

@@ -1,9 +1,11 @@
 //! `detumble compare`: the same scenario under every controller (hybrid and the baselines of
 //! method.md 8), one output directory each, and one comparison table.
 
-use super::{OutputError, RunResult, Summary, run, write_atomic};
+use super::{Interrupt, OutputError, Progress, RunResult, Summary, run_with, write_atomic};
+use crate::outdir::{OutDir, OutView};
 use crate::scenario::{ControllerKind, Scenario};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One row of `comparison.csv`.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,20 +72,50 @@ pub fn comparison_csv(rows: &[CompareRow]) -> String {
     out
 }
 
-/// Runs every controller of [`ControllerKind::COMPARED`] into `out_dir/<name>/` and writes
-/// `out_dir/comparison.csv`. `progress(i, fraction)` reports run `i`'s progress.
+/// Runs every controller of [`ControllerKind::COMPARED`] into `dir/<name>/` and writes
+/// `dir/comparison.csv`, claiming `dir` for the comparison. `progress(i, fraction)` reports run
+/// `i`'s progress.
 pub fn compare(
     sc: &Scenario,
-    out_dir: &Path,
+    dir: &Path,
+    progress: impl FnMut(usize, f64),
+) -> Result<(Vec<CompareRow>, Vec<RunResult>), OutputError> {
+    let out = OutDir::claim(dir)?;
+    let r = compare_in(sc, &out.view(), progress, None)?;
+    out.finish()?;
+    Ok(r)
+}
+
+/// [`compare`] into a claimed directory; `interrupt` stops it (the run under way ends
+/// `interrupted`, the others are not started).
+pub fn compare_in(
+    sc: &Scenario,
+    out: &OutView<'_>,
     mut progress: impl FnMut(usize, f64),
+    interrupt: Option<&AtomicBool>,
 ) -> Result<(Vec<CompareRow>, Vec<RunResult>), OutputError> {
     let mut rows = Vec::new();
     let mut runs = Vec::new();
     for (i, kind) in ControllerKind::COMPARED.into_iter().enumerate() {
-        let r = run(sc, kind, &out_dir.join(kind.name()), |f| progress(i, f))?;
+        if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            break;
+        }
+        let built = sc
+            .build_controller(kind)
+            .map_err(|e| OutputError::Controller(e.to_string()))?;
+        let mut prog = Progress::new(sc.settings.steps(), |f| progress(i, f));
+        let never = AtomicBool::new(false);
+        let mut stop = Interrupt(interrupt.unwrap_or(&never));
+        let r = run_with(
+            sc,
+            built.controller,
+            built.params.as_ref(),
+            &out.sub(kind.name())?,
+            &mut [&mut prog, &mut stop],
+        )?;
         rows.push(CompareRow::from_summary(&r.summary));
         runs.push(r);
     }
-    write_atomic(&out_dir.join("comparison.csv"), &comparison_csv(&rows))?;
+    write_atomic(&out.file("comparison.csv")?, &comparison_csv(&rows))?;
     Ok((rows, runs))
 }

@@ -8,6 +8,7 @@
 //! [`CsvLog::finish`]); knows nothing of what the columns mean beyond [`super::csv`].
 
 use super::OutputError;
+use crate::outdir::OutView;
 use super::csv::{RowWriter, csv_header, diag_header, diag_values, state_values};
 use detumble_core::control::Phase;
 use detumble_core::sim::{Observer, Sample};
@@ -39,8 +40,8 @@ struct Staged {
 }
 
 impl Staged {
-    fn create(dir: &Path, name: &str, header: &[String]) -> Result<Self, OutputError> {
-        let dst = dir.join(name);
+    fn create(dir: &OutView<'_>, name: &str, header: &[String]) -> Result<Self, OutputError> {
+        let dst = dir.file(name)?;
         let tmp = crate::atomic::temp_path(&dst);
         let f = File::create(&tmp).map_err(io_err(&tmp))?;
         let mut s = Self {
@@ -101,9 +102,9 @@ pub struct CsvLog {
 }
 
 impl CsvLog {
-    /// Creates `dir/timeseries.csv` and `dir/diagnostics.csv` (temporaries) for a chaser with
+    /// Registers and creates `timeseries.csv` and `diagnostics.csv` (temporaries) in `dir` for a chaser with
     /// `n` joints and a controller with these telemetry columns, and starts the writer.
-    pub fn start(dir: &Path, n: usize, telemetry: &[String]) -> Result<Self, OutputError> {
+    pub fn start(dir: &OutView<'_>, n: usize, telemetry: &[String]) -> Result<Self, OutputError> {
         let series_head = csv_header(n);
         let diag_head = diag_header(telemetry);
         let (series_cols, diag_cols) = (series_head.len() - 2, diag_head.len() - 2);
@@ -135,7 +136,7 @@ impl CsvLog {
                 (files, Ok(()))
             })
             .map_err(|e| OutputError::Io {
-                path: dir.display().to_string(),
+                path: dir.path().display().to_string(),
                 source: e,
             })?;
         Ok(Self {

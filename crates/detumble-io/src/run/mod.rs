@@ -16,14 +16,17 @@ pub use checks::{ImpulseRelations, Monitor, impulse_relations};
 pub use compare::{CompareRow, compare, comparison_csv};
 pub use csv::{DIAG_FIXED, RowWriter, csv_header, diag_header, diag_values, state_values};
 pub use log::CsvLog;
+pub use compare::compare_in;
 pub use summary::{
     Checks, ImpedanceSummary, MomentumDrift, Outcome, PushSummary, RunEnd, RunFacts, Summary,
     TelemetryRange,
 };
 
+use crate::outdir::{OutDir, OutDirError, OutView};
 use crate::scenario::{ControllerKind, Scenario};
-use detumble_core::control::Controller;
+use detumble_core::control::{Controller, HybridParams};
 use detumble_core::sim::{Observer, Sample, Simulation, Stop};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -55,6 +58,21 @@ pub enum OutputError {
     /// The requested controller does not fit the scenario.
     #[error("{0}")]
     Controller(String),
+    /// The output directory cannot be used.
+    #[error(transparent)]
+    Dir(#[from] OutDirError),
+}
+
+impl OutputError {
+    /// Whether the user's input is to blame (a locked or foreign output directory, a
+    /// controller the scenario cannot support): exit code 2, else 4.
+    pub fn is_user_input(&self) -> bool {
+        match self {
+            Self::Io { .. } => false,
+            Self::Controller(_) => true,
+            Self::Dir(e) => e.is_user_input(),
+        }
+    }
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
@@ -73,10 +91,17 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<(), OutputError> {
     )
 }
 
-/// Calls `f` with the fraction done every 1000 steps.
-struct Progress<F: FnMut(f64)> {
+/// Calls `f` with the fraction done every 1000 steps: an observer to pass to [`run_with`].
+pub struct Progress<F: FnMut(f64)> {
     f: F,
     steps: u64,
+}
+
+impl<F: FnMut(f64)> Progress<F> {
+    /// Reports to `f` for a run of `steps` steps.
+    pub fn new(steps: u64, f: F) -> Self {
+        Self { f, steps }
+    }
 }
 
 impl<F: FnMut(f64)> Observer for Progress<F> {
@@ -88,38 +113,68 @@ impl<F: FnMut(f64)> Observer for Progress<F> {
     }
 }
 
-/// Runs a scenario with the built-in controller `kind` into `out_dir`. `progress` is called
-/// with the fraction done now and then.
+/// The caller's observers as one.
+struct Chain<'a, 'b>(&'a mut [&'b mut dyn Observer]);
+
+impl Observer for Chain<'_, '_> {
+    fn observe(&mut self, x: &Sample<'_>) -> ControlFlow<()> {
+        let mut flow = ControlFlow::Continue(());
+        for o in self.0.iter_mut() {
+            if o.observe(x).is_break() {
+                flow = ControlFlow::Break(());
+            }
+        }
+        flow
+    }
+}
+
+/// Stops the run when `flag` is set (SIGINT/SIGTERM, a Python KeyboardInterrupt): the run
+/// then ends `interrupted`, keeping what it wrote.
+pub struct Interrupt<'a>(pub &'a AtomicBool);
+
+impl Observer for Interrupt<'_> {
+    fn observe(&mut self, _: &Sample<'_>) -> ControlFlow<()> {
+        if self.0.load(Ordering::Relaxed) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+}
+
+/// Runs a scenario with the built-in controller `kind` into the directory `dir` (claimed for
+/// the run: see [`crate::outdir`]), writing `timeseries.csv`, `diagnostics.csv` and
+/// `summary.json` (no pictures: [`detumble_viz`-style renderers add them to the same claim]).
+/// `progress` is called with the fraction done now and then.
 pub fn run(
     sc: &Scenario,
     kind: ControllerKind,
-    out_dir: &Path,
+    dir: &Path,
     progress: impl FnMut(f64),
 ) -> Result<RunResult, OutputError> {
     let built = sc
         .build_controller(kind)
         .map_err(|e| OutputError::Controller(e.to_string()))?;
-    run_with(
-        sc,
-        built.controller,
-        built.params.as_ref(),
-        out_dir,
-        progress,
-    )
+    let out = OutDir::claim(dir)?;
+    let mut prog = Progress::new(sc.settings.steps(), progress);
+    let r = run_with(sc, built.controller, built.params.as_ref(), &out.view(), &mut [&mut prog])?;
+    out.finish()?;
+    Ok(r)
 }
 
 /// Runs a scenario with any controller (yours: implement
-/// [`detumble_core::control::Controller`]) into `out_dir`, writing the same files as
-/// `detumble run`. `params` are the resolved parameters of a built-in target-frame controller
-/// (for the summary's impedance), `None` for others.
+/// [`detumble_core::control::Controller`]) into the claimed directory `out`, writing the same
+/// files as `detumble run` but the pictures. `params` are the resolved parameters of a
+/// built-in target-frame controller (for the summary's impedance), `None` for others. `extra`
+/// observers see every step too (progress bars, interrupts); one that stops the run makes it
+/// `interrupted`.
 pub fn run_with(
     sc: &Scenario,
     controller: Box<dyn Controller>,
-    params: Option<&detumble_core::control::HybridParams>,
-    out_dir: &Path,
-    progress: impl FnMut(f64),
+    params: Option<&HybridParams>,
+    out: &OutView<'_>,
+    extra: &mut [&mut dyn Observer],
 ) -> Result<RunResult, OutputError> {
-    std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
     let name = controller.name().to_string();
     let mut sim = Simulation::new(
         sc.model.clone(),
@@ -129,7 +184,7 @@ pub fn run_with(
     )
     .map_err(|e| OutputError::Controller(format!("{}: {e}", sc.file)))?;
     let telemetry = sim.telemetry_names().to_vec();
-    let mut log = CsvLog::start(out_dir, sc.model.chaser.n(), &telemetry)?;
+    let mut log = CsvLog::start(out, sc.model.chaser.n(), &telemetry)?;
     let mut mon = Monitor::new(
         sim.state(),
         sim.observation(),
@@ -137,21 +192,27 @@ pub fn run_with(
         params.is_some(),
         &telemetry,
     );
-    let mut prog = Progress {
-        f: progress,
-        steps: sim.total_steps(),
-    };
     let started = Instant::now();
-    let stop = sim.run(&mut [&mut log, &mut mon, &mut prog]);
+    let stop = sim.run(&mut [&mut log, &mut mon, &mut Chain(extra)]);
     let logged = log.finish(true);
     let wall = started.elapsed().as_secs_f64();
     logged?;
     let run_end = match &stop {
-        Stop::Diverged(e) => RunEnd::Diverged(e.to_string()),
-        Stop::Completed | Stop::Observer => RunEnd::Completed,
+        Stop::Halted(h) => RunEnd::Invalid(format!("{h}; likely cause: {}", sc.likely_cause())),
+        Stop::Observer => RunEnd::Interrupted,
+        Stop::Completed => RunEnd::Completed,
     };
     mon.finish(sim.state().t);
-    (prog.f)(1.0);
+    let mut warnings = sc.warnings.clone();
+    if let (Some(e), Some(g)) = (sim.worst_energy_residual(), sim.guards()) {
+        if e > g.energy_warn_rel {
+            warnings.push(format!(
+                "energy balance residual {e:.2e} (relative) above the accuracy bound {:.0e}: {}",
+                g.energy_warn_rel,
+                sc.likely_cause()
+            ));
+        }
+    }
     let summary = summary::build(
         &RunFacts {
             scenario: sc,
@@ -162,13 +223,14 @@ pub fn run_with(
             last: sim.state(),
             wall,
             telemetry: &telemetry,
+            warnings,
         },
         &mon,
     );
-    write_atomic(&out_dir.join("summary.json"), &summary.to_json())?;
+    write_atomic(&out.file("summary.json")?, &summary.to_json())?;
     Ok(RunResult {
         summary,
-        out_dir: out_dir.to_path_buf(),
+        out_dir: out.path(),
         monitor: mon,
     })
 }

@@ -5,7 +5,7 @@
 //!
 //! Non-finite numbers are written as `null` (JSON has no NaN) and read back as NaN.
 
-use super::checks::{Monitor, impulse_relations, relative};
+use super::checks::{Monitor, impulse_relations};
 use crate::scenario::{ContactNote, Scenario};
 use detumble_core::control::config::PushSchedule;
 use detumble_core::control::{End, HybridParams};
@@ -185,6 +185,10 @@ pub struct Summary {
     pub outcome: Outcome,
     /// Why it was aborted (or stalled).
     pub abort_reason: Option<String>,
+    /// Why the run is invalid (`outcome = invalid`): the quantity, its value and tolerance,
+    /// the time and the likely cause.
+    #[serde(default)]
+    pub invalid_reason: Option<String>,
     /// First λ > 0, s.
     pub t_touchdown_s: Option<f64>,
     /// FINISHED, s.
@@ -234,6 +238,9 @@ pub struct Summary {
     /// The controller's telemetry columns over the run.
     #[serde(default)]
     pub telemetry: Vec<TelemetryRange>,
+    /// Warnings (an accuracy bound exceeded, not a stability one).
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 impl Summary {
@@ -298,8 +305,10 @@ fn impedance(p: &HybridParams) -> ImpedanceSummary {
 pub enum RunEnd {
     /// The duration ran out (or the controller reported its end before).
     Completed,
-    /// The simulation diverged.
-    Diverged(String),
+    /// The physics broke (a guard tripped, the state diverged): why, with the likely cause.
+    Invalid(String),
+    /// Stopped by the user.
+    Interrupted,
 }
 
 /// The inputs of a summary that are not the monitor's.
@@ -321,27 +330,32 @@ pub struct RunFacts<'a> {
     pub wall: f64,
     /// Telemetry column names.
     pub telemetry: &'a [String],
+    /// Warnings of the run (accuracy, not validity).
+    pub warnings: Vec<String>,
 }
 
 /// The summary of a finished (or stopped) run.
 pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
     let (sc, s) = (f.scenario, f.last);
-    let o0 = mon.initial();
     let w0 = mon.omega0.norm();
-    let p_method = o0
-        .p_w
-        .norm()
-        .max(s.acc.impulse)
-        .max(s.acc.ext_impulse_w.norm());
-    let l_method = o0.l_w.norm().max(s.acc.ext_ang_impulse_w.norm());
-    let e_method = o0.kinetic_energy.max(mon.max_wact);
-    let (outcome, reason) = match (&f.run_end, f.end) {
-        (RunEnd::Diverged(e), _) => (Outcome::Aborted, Some(format!("simulation stopped: {e}"))),
-        (_, Some((End::Aborted(r), _))) => (Outcome::Aborted, Some(r.clone())),
-        (_, Some((End::Stalled(r), _))) => (Outcome::Stalled, Some(r.clone())),
-        (_, Some((End::Finished, _))) => (Outcome::Finished, None),
-        (RunEnd::Completed, None) => (Outcome::Timeout, None),
+    let [p_rel, l_rel, e_rel] = mon.relative_residuals(s);
+    let (mut outcome, mut reason) = match f.end {
+        Some((End::Aborted(r), _)) => (Outcome::Aborted, Some(r.clone())),
+        Some((End::Stalled(r), _)) => (Outcome::Stalled, Some(r.clone())),
+        Some((End::Finished, _)) => (Outcome::Finished, None),
+        None => (Outcome::Timeout, None),
     };
+    let mut invalid = None;
+    match &f.run_end {
+        RunEnd::Completed => {}
+        RunEnd::Invalid(why) => {
+            // Whatever the controller said, numbers from broken physics are not a result.
+            outcome = Outcome::Invalid;
+            reason = None;
+            invalid = Some(why.clone());
+        }
+        RunEnd::Interrupted => outcome = Outcome::Interrupted,
+    }
     let ratio = |x: f64| (w0 > 0.0).then(|| x / w0);
     let target = &sc.model.target.body.base;
     let ir = impulse_relations(&sc.initial, s, target.mass, &target.inertia, mon.tau_u_t());
@@ -351,6 +365,7 @@ pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
         controller: f.controller.into(),
         outcome,
         abort_reason: reason,
+        invalid_reason: invalid,
         t_touchdown_s: mon.touchdown,
         t_finished_s: mon.finished,
         t_end_s: s.t,
@@ -362,11 +377,8 @@ pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
         contact_losses: mon.losses as u64,
         max_tangential_error_m: mon.max_y,
         max_orientation_error_rad: mon.max_eo,
-        momentum_drift: MomentumDrift {
-            p_rel: relative(mon.dp, p_method, mon.p_content),
-            l_rel: relative(mon.dl, l_method, mon.l_content),
-        },
-        energy_balance_rel: relative(mon.de, e_method, mon.max_energy),
+        momentum_drift: MomentumDrift { p_rel, l_rel },
+        energy_balance_rel: e_rel,
         impedance: f.params.map(impedance),
         checks: Checks {
             tracking_errors_over: if f.params.is_some() {
@@ -406,5 +418,6 @@ pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
                 last: finite(*last),
             })
             .collect(),
+        warnings: f.warnings.clone(),
     }
 }
