@@ -8,12 +8,19 @@
 //!
 //! Owns no physics beyond forward kinematics for drawing, and never changes a run's data files.
 //! Every file is written under a temporary name and renamed when complete.
+//!
+//! Reading is strict ([`trace`], [`table`]): a file cut short, ragged, non-numeric, out of time
+//! order, or of another run or scenario is a [`VizError::Input`] naming the file and the line,
+//! found before anything is drawn. Drawing is bounded whatever the values: axis ranges are
+//! made safe for the tick code ([`plots::chart`]), curves decimated, frames and text capped.
 #![forbid(unsafe_code)]
 
 pub mod anim;
 pub mod plots;
 pub mod replay;
 pub mod scene;
+mod shape;
+pub mod table;
 pub mod text;
 pub mod trace;
 
@@ -113,7 +120,10 @@ pub fn render_run_with(
     opts: &RenderOptions,
 ) -> Result<Rendered, VizError> {
     opts.validate()?;
+    // Everything is checked before the first file is written: a refused run directory is left
+    // as it was.
     let tr = Trace::read(dir)?;
+    tr.check_scenario(scenario)?;
     let mut files = plots::run_plots(&tr, &dir.join("plots"))?;
     let frames = scene::frames(&tr, scenario, opts.gif_frames)?;
     let gif = dir.join("animation.gif");

@@ -1,7 +1,8 @@
 //! `replay.html`: one self-contained file (no network, no server) that replays a run: the scene
 //! of the GIF on a canvas, play/pause, a time scrubber, a speed control, and the key time series
 //! underneath with a cursor that follows the scrubber. Data are embedded as JSON, decimated
-//! (at most [`MAX_FRAMES`] scene frames, [`MAX_POINTS`] series points).
+//! (at most [`MAX_FRAMES`] scene frames, [`MAX_POINTS`] series points) and with every text
+//! elided, so the page stays a few megabytes however long the run or its names.
 //!
 //! The page records script errors in `window.__errors` and sets `window.__replayReady` when
 //! drawn, for the headless-browser test.
@@ -84,15 +85,18 @@ fn series(tr: &Trace) -> Value {
 pub fn html(tr: &Trace, sc: &Scenario) -> Result<String, VizError> {
     let scene = frames(tr, sc, MAX_FRAMES)?;
     let rgb = |c: [u8; 3]| format!("rgb({},{},{})", c[0], c[1], c[2]);
+    let num = |key: &str| tr.summary[key].as_f64().map_or(Value::Null, |v| json!(v));
     let data = json!({
         "label": tr.label(),
         "scene": scene_json(&scene),
         "series": series(tr),
         "events": { "touchdown": tr.event("t_touchdown_s"), "finished": tr.event("t_finished_s") },
+        // Only bounded values from the summary: a short outcome word and numbers.
         "summary": {
-            "outcome": tr.summary["outcome"], "spin_ratio": tr.summary["spin_ratio"],
-            "peak_contact_force_n": tr.summary["peak_contact_force_n"],
-            "contact_impulse_n_s": tr.summary["contact_impulse_n_s"],
+            "outcome": tr.name("outcome"),
+            "spin_ratio": num("spin_ratio"),
+            "peak_contact_force_n": num("peak_contact_force_n"),
+            "contact_impulse_n_s": num("contact_impulse_n_s"),
         },
         "colours": {
             "target": [rgb(colours::TARGET.0), rgb(colours::TARGET.1)],

@@ -4,12 +4,19 @@
 //! camera. Shared by the GIF ([`crate::anim`]) and the HTML replay ([`crate::replay`]).
 
 use crate::VizError;
+use crate::text::elide;
 use crate::trace::Trace;
 use detumble_core::algo::kinematics;
 use detumble_core::target::Geometry;
-use detumble_core::{BodyInertia, ChaserData, ChaserState};
+use detumble_core::{ChaserData, ChaserState};
 use detumble_io::scenario::Scenario;
-use nalgebra::{DVector, Matrix3, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
+
+use crate::shape::{box_corners, box_faces, hull};
+pub use crate::shape::{equivalent_box, polytope_edges, polytope_vertices};
+
+/// Longest phase label shown, characters (a run's phases are short words).
+pub const MAX_PHASE_CHARS: usize = 24;
 
 /// 2D point, m.
 pub type P2 = [f64; 2];
@@ -87,114 +94,6 @@ pub struct Scene {
     pub planar: bool,
 }
 
-fn hull(mut pts: Vec<P2>) -> Vec<P2> {
-    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    pts.dedup_by(|a, b| (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12);
-    if pts.len() < 3 {
-        return pts;
-    }
-    let cross = |o: P2, a: P2, b: P2| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    let mut lower: Vec<P2> = Vec::new();
-    for p in &pts {
-        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], *p) <= 0.0 {
-            lower.pop();
-        }
-        lower.push(*p);
-    }
-    let mut upper: Vec<P2> = Vec::new();
-    for p in pts.iter().rev() {
-        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], *p) <= 0.0 {
-            upper.pop();
-        }
-        upper.push(*p);
-    }
-    lower.pop();
-    upper.pop();
-    lower.extend(upper);
-    lower
-}
-
-/// Half extents of the uniform box with this mass and inertia (for drawing a body that has no
-/// shape of its own).
-pub fn equivalent_box(b: &BodyInertia) -> Vector3<f64> {
-    let (ix, iy, iz) = (b.inertia[(0, 0)], b.inertia[(1, 1)], b.inertia[(2, 2)]);
-    let side = |a: f64, c: f64, d: f64| (6.0 * (c + d - a) / b.mass).max(1e-4).sqrt() / 2.0;
-    Vector3::new(side(ix, iy, iz), side(iy, ix, iz), side(iz, ix, iy))
-}
-
-fn box_corners(half: &Vector3<f64>) -> Vec<Vector3<f64>> {
-    let mut v = Vec::with_capacity(8);
-    for sx in [-1.0, 1.0] {
-        for sy in [-1.0, 1.0] {
-            for sz in [-1.0, 1.0] {
-                v.push(Vector3::new(sx * half.x, sy * half.y, sz * half.z));
-            }
-        }
-    }
-    v
-}
-
-/// Face planes `(n, d)` of the box with these half extents.
-fn box_faces(half: &Vector3<f64>) -> Vec<(Vector3<f64>, f64)> {
-    (0..3)
-        .flat_map(|k| {
-            let e = Vector3::ith(k, 1.0);
-            [(e, half[k]), (-e, half[k])]
-        })
-        .collect()
-}
-
-/// Edges of a convex polytope as vertex index pairs: two vertices bound an edge when they lie
-/// on two common faces (the segment between them is then on both planes).
-pub fn polytope_edges(
-    vertices: &[Vector3<f64>],
-    faces: &[(Vector3<f64>, f64)],
-) -> Vec<(usize, usize)> {
-    let scale = vertices.iter().map(|v| v.norm()).fold(1e-9, f64::max);
-    let on: Vec<Vec<usize>> = vertices
-        .iter()
-        .map(|v| {
-            (0..faces.len())
-                .filter(|&f| (faces[f].0.dot(v) - faces[f].1).abs() <= 1e-9 * scale)
-                .collect()
-        })
-        .collect();
-    let mut out = Vec::new();
-    for i in 0..vertices.len() {
-        for j in i + 1..vertices.len() {
-            if (vertices[i] - vertices[j]).norm() <= 1e-9 * scale {
-                continue;
-            }
-            if on[i].iter().filter(|f| on[j].contains(f)).count() >= 2 {
-                out.push((i, j));
-            }
-        }
-    }
-    out
-}
-
-/// Vertices of a convex polytope `{x : n_f · x ≤ d_f}` (every triple of planes, kept if inside).
-pub fn polytope_vertices(faces: &[(Vector3<f64>, f64)]) -> Vec<Vector3<f64>> {
-    let mut out = Vec::new();
-    for i in 0..faces.len() {
-        for j in i + 1..faces.len() {
-            for k in j + 1..faces.len() {
-                let m = Matrix3::from_rows(&[
-                    faces[i].0.transpose(),
-                    faces[j].0.transpose(),
-                    faces[k].0.transpose(),
-                ]);
-                let Some(inv) = m.try_inverse() else { continue };
-                let x = inv * Vector3::new(faces[i].1, faces[j].1, faces[k].1);
-                if faces.iter().all(|(n, d)| n.dot(&x) <= d + 1e-9) {
-                    out.push(x);
-                }
-            }
-        }
-    }
-    out
-}
-
 /// Whether a run stays in the x-y plane (top view).
 fn is_planar(sc: &Scenario, tr: &Trace) -> bool {
     if let Some(c) = &sc.controller.hybrid {
@@ -268,6 +167,11 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
     let mut out = Vec::new();
     let mut idx: Vec<usize> = (0..rows).step_by(stride).collect();
     if idx.last() != Some(&(rows - 1)) {
+        // The last row is always shown; when the strided rows already fill the budget, it
+        // takes the place of the last of them, so there are never more than `max_frames`.
+        if idx.len() >= max_frames.max(1) {
+            idx.pop();
+        }
         idx.push(rows - 1);
     }
     for i in idx {
@@ -305,7 +209,10 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
         let w = v3(tr, "omega_t_w", "_rad_s", i);
         out.push(Frame {
             t: tr.t()[i],
-            phase: tr.series.phase.get(i).cloned().unwrap_or_default(),
+            phase: elide(
+                tr.series.phase.get(i).map_or("", String::as_str),
+                MAX_PHASE_CHARS,
+            ),
             base,
             arm,
             target,
@@ -333,11 +240,18 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
             .chain(&f.target)
             .chain(f.target_axes.iter())
         {
-            b[0] = b[0].min(p[0]);
-            b[1] = b[1].max(p[0]);
-            b[2] = b[2].min(p[1]);
-            b[3] = b[3].max(p[1]);
+            // A NaN, infinite or absurdly far point (of a degenerate run) cannot be drawn
+            // usefully, so it must not stretch the view (nor overflow its padding) either.
+            if p.iter().all(|v| v.abs() < 1e100) {
+                b[0] = b[0].min(p[0]);
+                b[1] = b[1].max(p[0]);
+                b[2] = b[2].min(p[1]);
+                b[3] = b[3].max(p[1]);
+            }
         }
+    }
+    if !(b[0] <= b[1] && b[2] <= b[3]) {
+        b = [-1.0, 1.0, -1.0, 1.0];
     }
     let pad = 0.08 * (b[1] - b[0]).max(b[3] - b[2]).max(0.5);
     Ok(Scene {
@@ -345,80 +259,4 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
         bounds: [b[0] - pad, b[1] + pad, b[2] - pad, b[3] + pad],
         planar,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hull_of_box_corners_is_a_rectangle_from_the_top() {
-        let c = box_corners(&Vector3::new(0.5, 0.4, 0.3));
-        let h = hull(c.iter().map(|v| Camera::top().p(v)).collect());
-        assert_eq!(h.len(), 4);
-    }
-
-    #[test]
-    fn polytope_vertices_of_a_cube() {
-        let faces: Vec<(Vector3<f64>, f64)> = [
-            Vector3::x(),
-            -Vector3::x(),
-            Vector3::y(),
-            -Vector3::y(),
-            Vector3::z(),
-            -Vector3::z(),
-        ]
-        .into_iter()
-        .map(|n| (n, 1.0))
-        .collect();
-        assert_eq!(polytope_vertices(&faces).len(), 8);
-    }
-
-    #[test]
-    fn a_box_has_twelve_edges_of_the_right_lengths() {
-        let half = Vector3::new(0.5, 0.4, 0.3);
-        let v = box_corners(&half);
-        let e = polytope_edges(&v, &box_faces(&half));
-        assert_eq!(e.len(), 12);
-        let mut lengths: Vec<f64> = e.iter().map(|&(a, b)| (v[a] - v[b]).norm()).collect();
-        lengths.sort_by(f64::total_cmp);
-        for (k, want) in [0.6, 0.8, 1.0].iter().enumerate() {
-            for l in &lengths[4 * k..4 * k + 4] {
-                assert!((l - want).abs() < 1e-12, "{lengths:?}");
-            }
-        }
-    }
-
-    #[test]
-    fn a_tetrahedron_has_six_edges() {
-        let faces: Vec<(Vector3<f64>, f64)> = [
-            Vector3::new(1.0, 1.0, 1.0),
-            Vector3::new(-1.0, -1.0, 1.0),
-            Vector3::new(-1.0, 1.0, -1.0),
-            Vector3::new(1.0, -1.0, -1.0),
-        ]
-        .into_iter()
-        .map(|n| (n.normalize(), 0.5))
-        .collect();
-        let v = polytope_vertices(&faces);
-        assert_eq!(v.len(), 4);
-        assert_eq!(polytope_edges(&v, &faces).len(), 6);
-    }
-
-    #[test]
-    fn equivalent_box_recovers_a_box() {
-        let (a, b, c) = (1.0f64, 0.8, 0.6);
-        let m = 150.0;
-        let i = Matrix3::from_diagonal(&Vector3::new(
-            m * (b * b + c * c) / 12.0,
-            m * (a * a + c * c) / 12.0,
-            m * (a * a + b * b) / 12.0,
-        ));
-        let h = equivalent_box(&BodyInertia {
-            mass: m,
-            com: Vector3::zeros(),
-            inertia: i,
-        });
-        assert!((h - Vector3::new(0.5, 0.4, 0.3)).norm() < 1e-12);
-    }
 }

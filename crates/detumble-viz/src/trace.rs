@@ -1,83 +1,82 @@
 //! A run read back from its files: `timeseries.csv` (the output contract), `diagnostics.csv`
-//! (work integrals, controller telemetry) and `summary.json`. Every picture is made from these files, so
-//! any figure can be remade from a run directory.
+//! (work integrals, controller telemetry) and `summary.json`. Every picture is made from these
+//! files, so any figure can be remade from a run directory.
+//!
+//! Owns what makes a directory a run the pictures can trust: the contract columns, a time
+//! column that is finite and strictly increasing, at least two rows, diagnostics on the same
+//! time rows, a summary that is a JSON object naming its scenario, and (with
+//! [`Trace::check_scenario`]) that the run is of the scenario given. Every refusal is one
+//! [`VizError::Input`] line naming the file and the line. The CSV syntax is [`crate::table`]'s.
+//! Controller telemetry columns of `diagnostics.csv` are optional here: the controller defines
+//! them, and the plots that use them leave them out when absent.
 
 use crate::VizError;
+use crate::text::elide;
+use detumble_io::scenario::Scenario;
 use serde_json::Value;
-use std::collections::HashMap;
+use std::io::Read;
 use std::path::Path;
 
-/// Columns of one CSV file, by header name.
-#[derive(Debug, Clone, Default)]
-pub struct Table {
-    /// Column values (numbers; the `phase` column is kept apart).
-    pub cols: HashMap<String, Vec<f64>>,
-    /// The `phase` column.
-    pub phase: Vec<String>,
-    /// Number of rows.
-    pub rows: usize,
+pub use crate::table::Table;
+use crate::table::shown;
+
+/// The columns every `diagnostics.csv` has, whatever the controller (its telemetry follows).
+pub const DIAG_FIXED: [&str; 5] = ["t_s", "phase", "w_act_j", "w_contact_j", "impulse_n_s"];
+
+/// Largest `summary.json` read, bytes (a run writes about 2 kB).
+const MAX_SUMMARY_BYTES: u64 = 16 << 20;
+
+/// Longest scenario or controller name in a title (the rest is elided).
+pub const MAX_NAME_CHARS: usize = 48;
+
+/// Line of the first `"key":` in JSON text (the summary is written one key per line), for
+/// messages about a value; `None` when the text has no such key.
+fn key_line(text: &str, key: &str) -> Option<usize> {
+    let quoted = format!("\"{key}\"");
+    text.lines()
+        .position(|l| {
+            l.find(&quoted)
+                .is_some_and(|i| l[i + quoted.len()..].trim_start().starts_with(':'))
+        })
+        .map(|i| i + 1)
 }
 
-impl Table {
-    /// Parses CSV text with a header row; `phase` is text, every other field a number.
-    pub fn parse(text: &str, file: &str) -> Result<Self, VizError> {
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines
-            .next()
-            .ok_or_else(|| VizError::Input(format!("{file}: empty")))?
-            .split(',')
-            .collect();
-        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
-        let mut phase = Vec::new();
-        let pcol = header.iter().position(|h| *h == "phase");
-        for (i, line) in lines.enumerate() {
-            if line.is_empty() {
-                continue;
-            }
-            let fields: Vec<&str> = line.split(',').collect();
-            if fields.len() != header.len() {
-                return Err(VizError::Input(format!(
-                    "{file}: line {}: {} fields, header has {}",
-                    i + 2,
-                    fields.len(),
-                    header.len()
-                )));
-            }
-            for (k, f) in fields.iter().enumerate() {
-                if Some(k) == pcol {
-                    phase.push(f.to_string());
-                } else {
-                    let v = if f.is_empty() {
-                        f64::NAN
-                    } else {
-                        f.parse::<f64>().map_err(|_| {
-                            VizError::Input(format!(
-                                "{file}: line {}: '{f}' is not a number",
-                                i + 2
-                            ))
-                        })?
-                    };
-                    cols[k].push(v);
-                }
-            }
-        }
-        let rows = phase.len().max(cols.first().map_or(0, Vec::len));
-        let cols = header
-            .iter()
-            .zip(cols)
-            .filter(|(h, _)| **h != "phase")
-            .map(|(h, c)| (h.to_string(), c))
-            .collect();
-        Ok(Self { cols, phase, rows })
+/// Reads and parses `summary.json`: a JSON object with a `scenario` string.
+fn read_summary(path: &Path) -> Result<(Value, String), VizError> {
+    let file = path.display().to_string();
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_SUMMARY_BYTES + 1).read_to_string(&mut text))
+        .map_err(|e| VizError::Input(format!("{file}: {e}")))?;
+    if text.len() as u64 > MAX_SUMMARY_BYTES {
+        return Err(VizError::Input(format!(
+            "{file}: larger than {MAX_SUMMARY_BYTES} bytes: not a run summary"
+        )));
     }
-
-    /// A column, or an error naming it.
-    pub fn col(&self, name: &str) -> Result<&[f64], VizError> {
-        self.cols
-            .get(name)
-            .map(Vec::as_slice)
-            .ok_or_else(|| VizError::Input(format!("missing column '{name}'")))
+    let v: Value = serde_json::from_str(&text).map_err(|e| {
+        // serde_json ends its message with " at line L column C"; the line goes first here.
+        let msg = e.to_string();
+        let msg = msg
+            .rsplit_once(" at line ")
+            .map_or(msg.as_str(), |(m, _)| m);
+        VizError::Input(format!(
+            "{file}: line {}: not JSON ({msg} at column {})",
+            e.line().max(1),
+            e.column()
+        ))
+    })?;
+    if !v.is_object() {
+        return Err(VizError::Input(format!(
+            "{file}: line 1: not a JSON object: not a run summary"
+        )));
     }
+    if !v["scenario"].is_string() {
+        let line = key_line(&text, "scenario").unwrap_or(1);
+        return Err(VizError::Input(format!(
+            "{file}: line {line}: no \"scenario\" name: not a run summary"
+        )));
+    }
+    Ok((v, text))
 }
 
 /// Everything a run directory holds that the pictures need.
@@ -91,60 +90,107 @@ pub struct Trace {
     pub summary: Value,
     /// Number of joints (from the `q_k_rad` columns).
     pub n_joints: usize,
+    /// `summary.json` as read (for line numbers in messages).
+    summary_text: String,
+    /// The run directory.
+    dir: std::path::PathBuf,
+}
+
+/// Checks that `diag` has the rows of `series`, at the same times: the plots put the two on
+/// one time axis, and files of two runs would otherwise be drawn as one.
+fn same_rows(series: &Table, diag: &Table) -> Result<(), VizError> {
+    diag.check_time("t_s")?;
+    let (a, b) = (series.col("t_s")?, diag.col("t_s")?);
+    let other = Path::new(&series.file)
+        .file_name()
+        .map_or(series.file.clone(), |f| f.to_string_lossy().into_owned());
+    let n = a.len().min(b.len());
+    // The writer prints both from the same value; the tolerance only forgives a reformatting.
+    if let Some(i) = (0..n).find(|&i| (a[i] - b[i]).abs() > 1e-9 * a[i].abs().max(b[i].abs())) {
+        return Err(diag.at(
+            i + 2,
+            format!(
+                "time {} s, but {other} has {} s on that line: not the same run",
+                b[i], a[i]
+            ),
+        ));
+    }
+    if b.len() != a.len() {
+        return Err(diag.at(
+            n + 2,
+            format!(
+                "{} data rows, but {other} has {}: not the same run",
+                b.len(),
+                a.len()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 impl Trace {
-    /// Reads a run directory.
+    /// Reads a run directory and checks it (see the module documentation).
     pub fn read(dir: &Path) -> Result<Self, VizError> {
-        let read = |name: &str| {
-            let p = dir.join(name);
-            std::fs::read_to_string(&p)
-                .map_err(|e| VizError::Input(format!("{}: {e}", p.display())))
-        };
-        let path = |name: &str| dir.join(name).display().to_string();
-        let series = Table::parse(&read("timeseries.csv")?, &path("timeseries.csv"))?;
-        let diag = Table::parse(&read("diagnostics.csv")?, &path("diagnostics.csv"))?;
-        let summary: Value = serde_json::from_str(&read("summary.json")?)
-            .map_err(|e| VizError::Input(format!("{}: {e}", path("summary.json"))))?;
+        let series = Table::read_file(&dir.join("timeseries.csv"))?;
         let n_joints = (1..)
             .take_while(|k| series.cols.contains_key(&format!("q_{k}_rad")))
             .count();
-        // Check the whole output contract once here, so that drawing code can index columns
-        // without a missing one turning into a panic.
-        let check = |table: &Table, file: &str, names: &mut dyn Iterator<Item = String>| {
-            for name in names {
-                if name != "phase" && !table.cols.contains_key(&name) {
-                    return Err(VizError::Input(format!(
-                        "{}: missing column '{name}' (not a Detumble run file?)",
-                        dir.join(file).display()
-                    )));
-                }
-            }
-            Ok(())
-        };
-        check(
-            &series,
-            "timeseries.csv",
-            &mut detumble_io::run::csv_header(n_joints).into_iter(),
+        // The whole output contract is checked once here, so that drawing code can index
+        // columns without a missing one turning into a panic.
+        series.require(
+            detumble_io::run::csv_header(n_joints),
+            "not a Detumble timeseries.csv?",
         )?;
-        check(
-            &diag,
-            "diagnostics.csv",
-            &mut detumble_io::run::DIAG_HEADER.split(',').map(str::to_string),
-        )?;
+        series.check_time("t_s")?;
         if series.rows < 2 {
-            return Err(VizError::Input(format!(
-                "{}: {} data rows; a picture needs at least 2",
-                dir.join("timeseries.csv").display(),
-                series.rows
-            )));
+            return Err(series.at(
+                series.rows + 2,
+                format!(
+                    "the file ends after {} data row(s); a picture needs at least 2",
+                    series.rows
+                ),
+            ));
         }
+        let diag = Table::read_file(&dir.join("diagnostics.csv"))?;
+        diag.require(DIAG_FIXED, "not a Detumble diagnostics.csv?")?;
+        same_rows(&series, &diag)?;
+        let (summary, summary_text) = read_summary(&dir.join("summary.json"))?;
         Ok(Self {
             series,
             diag,
             summary,
             n_joints,
+            summary_text,
+            dir: dir.to_path_buf(),
         })
+    }
+
+    /// Checks that the run is of `sc`: the summary names it and the chaser has as many joints
+    /// as the columns say. Pictures of a run drawn with another scenario's bodies would be
+    /// wrong without any error, so this is refused before anything is drawn.
+    pub fn check_scenario(&self, sc: &Scenario) -> Result<(), VizError> {
+        let name = self.summary["scenario"].as_str().unwrap_or_default();
+        if name != sc.name {
+            let line = key_line(&self.summary_text, "scenario").unwrap_or(1);
+            return Err(VizError::Input(format!(
+                "{}: line {line}: the run is of scenario {}, not {}",
+                self.dir.join("summary.json").display(),
+                shown(name),
+                shown(&sc.name)
+            )));
+        }
+        let n = sc.model.chaser.n();
+        if self.n_joints != n {
+            return Err(self.series.at(
+                1,
+                format!(
+                    "{} joint columns (q_k_rad), but the chaser of scenario {} has {n} joints",
+                    self.n_joints,
+                    shown(&sc.name)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Time column.
@@ -197,35 +243,18 @@ impl Trace {
             .collect()
     }
 
-    /// Scenario and controller names for titles.
+    /// Scenario and controller names for titles, each at most [`MAX_NAME_CHARS`] characters.
     pub fn label(&self) -> String {
-        format!(
-            "{} / {}",
-            self.summary["scenario"].as_str().unwrap_or("scenario"),
-            self.summary["controller"].as_str().unwrap_or("controller")
-        )
+        format!("{} / {}", self.name("scenario"), self.name("controller"))
+    }
+
+    /// A name from the summary (`scenario`, `controller`), elided for display.
+    pub fn name(&self, key: &str) -> String {
+        elide(self.summary[key].as_str().unwrap_or(key), MAX_NAME_CHARS)
     }
 
     /// A summary time (`t_touchdown_s`, `t_finished_s`).
     pub fn event(&self, key: &str) -> Option<f64> {
         self.summary[key].as_f64()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn parses_numbers_phase_and_reports_bad_rows() {
-        let t = Table::parse("t_s,phase,x\n0,A,1.5\n0.1,B,-2\n", "x.csv").unwrap();
-        assert_eq!(t.rows, 2);
-        assert_eq!(t.phase, ["A", "B"]);
-        assert_eq!(t.col("x").unwrap().len(), 2);
-        assert!(t.col("y").is_err());
-        let e = Table::parse("t_s,x\n0,zz\n", "x.csv")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("line 2") && e.contains("zz"), "{e}");
     }
 }

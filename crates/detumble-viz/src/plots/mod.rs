@@ -4,42 +4,39 @@
 //! overlay of `compare`. Text uses the embedded DejaVu Sans (plotters' `ab_glyph`), so no
 //! system font library is involved.
 //!
-//! This module picks the columns and lays out the figures; [`mod@chart`] draws them.
+//! This module picks the columns and lays out the figures; [`mod@chart`] draws them (and keeps
+//! any values drawable). Controller telemetry columns of `diagnostics.csv` (`gap_m`, `z_cmd_m`,
+//! `tangential_error_m`, `orientation_error_rad`, `f_ref_n`) are optional: a curve whose column
+//! is absent is left out, and so is a panel or figure left without curves.
 
 pub mod chart;
 
 pub use chart::{Line, Panel, SIZE, register_font, save};
 
 use crate::VizError;
-use crate::trace::Trace;
+use crate::text::elide;
+use crate::trace::{MAX_NAME_CHARS, Trace};
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
-fn col(tr: &Trace, name: &str) -> Vec<f64> {
-    tr.col(name).to_vec()
-}
-
-fn dcol(tr: &Trace, name: &str) -> Vec<f64> {
-    tr.diag_col(name).to_vec()
-}
-
-fn line(label: &str, x: &[f64], y: Vec<f64>) -> Line {
+fn line<'a>(label: &str, x: &'a [f64], y: impl Into<Cow<'a, [f64]>>) -> Line<'a> {
     Line {
         label: label.into(),
-        x: x.to_vec(),
-        y,
+        x,
+        y: y.into(),
     }
 }
 
 /// Every plot of one run into `dir` (usually `RUN/plots/`). Returns the files written.
-pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
+pub fn run_plots<'t>(tr: &'t Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
     std::fs::create_dir_all(dir).map_err(|e| VizError::Io(format!("{}: {e}", dir.display())))?;
-    let t = tr.t().to_vec();
-    let td = dcol(tr, "t_s");
+    let t = tr.t();
+    let td = tr.diag_col("t_s");
     let x = (
         t.first().copied().unwrap_or(0.0),
         t.last().copied().unwrap_or(1.0).max(1e-9),
     );
-    let mut events: Vec<(f64, &str)> = Vec::new();
+    let mut events: Vec<(f64, &'static str)> = Vec::new();
     if let Some(a) = tr.event("t_touchdown_s") {
         events.push((a, "touch-down"));
     }
@@ -48,15 +45,17 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
     }
     let label = tr.label();
     let mut files = Vec::new();
-    let p = |title: &str, ylab: &str, lines: Vec<Line>, log: bool| Panel {
-        title: format!("{label}: {title}"),
-        ylab: ylab.into(),
-        lines,
-        log,
-        events: events.clone(),
+    let p = |title: &str, ylab: &str, lines: Vec<Line<'t>>, log: bool| -> Panel<'t> {
+        Panel {
+            title: format!("{label}: {title}"),
+            ylab: ylab.into(),
+            lines,
+            log,
+            events: events.clone(),
+        }
     };
     // Spin.
-    let [wx, wy, wz] = tr.xyz("omega_t_w", "_rad_s").map(<[f64]>::to_vec);
+    let [wx, wy, wz] = tr.xyz("omega_t_w", "_rad_s");
     files.extend(save(
         dir,
         "spin",
@@ -64,19 +63,19 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
             "target angular velocity",
             "angular velocity (rad/s)",
             vec![
-                line("|ω_t|", &t, tr.spin()),
-                line("ω_t x", &t, wx),
-                line("ω_t y", &t, wy),
-                line("ω_t z", &t, wz),
+                line("|ω_t|", t, tr.spin()),
+                line("ω_t x", t, wx),
+                line("ω_t y", t, wy),
+                line("ω_t z", t, wz),
             ],
             false,
         )],
         x,
     )?);
-    let mut force = vec![line("λ (contact push)", &t, tr.push_n())];
-    let fref = dcol(tr, "f_ref_n");
+    let mut force = vec![line("λ (contact push)", t, tr.push_n())];
+    let fref = tr.diag_col("f_ref_n");
     if fref.iter().any(|v| v.is_finite()) {
-        force.push(line("F_ref (push reference)", &td, fref));
+        force.push(line("F_ref (push reference)", td, fref));
     }
     files.extend(save(
         dir,
@@ -85,58 +84,55 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
         x,
     )?);
     // Tip error in the target frame (target-frame controllers).
-    let gap = dcol(tr, "gap_m");
+    let gap = tr.diag_col("gap_m");
     if gap.iter().any(|v| v.is_finite()) {
         // After FINISHED the tip backs away on purpose and the errors grow without meaning;
         // plotting them would squash the DETUMBLE phase to a flat line, so the window ends
         // shortly after FINISHED.
         let x_err = tr.error_window_end().map_or(x, |end| (x.0, end));
-        let td: Vec<f64> = td.iter().copied().take_while(|v| *v <= x_err.1).collect();
-        let keep = td.len();
-        let mm = |v: Vec<f64>| {
-            v.into_iter()
-                .take(keep)
-                .map(|x| x * 1e3)
-                .collect::<Vec<_>>()
+        let keep = td.iter().take_while(|v| **v <= x_err.1).count();
+        let td = &td[..keep];
+        // A telemetry curve, scaled, or nothing when the controller does not log the column.
+        let curve = |label: &str, name: &str, scale: fn(f64) -> f64| {
+            let v = tr.diag_col(name);
+            (!v.is_empty()).then(|| {
+                line(
+                    label,
+                    td,
+                    v[..keep].iter().map(|x| scale(*x)).collect::<Vec<_>>(),
+                )
+            })
         };
-        let deg = |v: Vec<f64>| {
-            v.into_iter()
-                .take(keep)
-                .map(f64::to_degrees)
-                .collect::<Vec<_>>()
-        };
-        files.extend(save(
-            dir,
-            "tip_error",
-            &[
-                p(
-                    "normal gap to the contact point",
-                    "gap (mm)",
-                    vec![
-                        line("gap z", &td, mm(gap)),
-                        line("command z_c", &td, mm(dcol(tr, "z_cmd_m"))),
-                    ],
-                    false,
-                ),
-                p(
-                    "tangential error",
-                    "error (mm)",
-                    vec![line("|y|", &td, mm(dcol(tr, "tangential_error_m")))],
-                    false,
-                ),
-                p(
-                    "tip attitude error",
-                    "error (deg)",
-                    vec![line("|e_o|", &td, deg(dcol(tr, "orientation_error_rad")))],
-                    false,
-                ),
-            ],
-            x_err,
-        )?);
+        let mm = |x: f64| x * 1e3;
+        let panels: Vec<Panel<'_>> = [
+            (
+                "normal gap to the contact point",
+                "gap (mm)",
+                vec![
+                    curve("gap z", "gap_m", mm),
+                    curve("command z_c", "z_cmd_m", mm),
+                ],
+            ),
+            (
+                "tangential error",
+                "error (mm)",
+                vec![curve("|y|", "tangential_error_m", mm)],
+            ),
+            (
+                "tip attitude error",
+                "error (deg)",
+                vec![curve("|e_o|", "orientation_error_rad", f64::to_degrees)],
+            ),
+        ]
+        .into_iter()
+        .map(|(title, ylab, lines)| p(title, ylab, lines.into_iter().flatten().collect(), false))
+        .filter(|panel| !panel.lines.is_empty())
+        .collect();
+        files.extend(save(dir, "tip_error", &panels, x_err)?);
     }
     // Joint torques.
     let taus = (1..=tr.n_joints)
-        .map(|k| line(&format!("τ_{k}"), &t, col(tr, &format!("tau_{k}_nm"))))
+        .map(|k| line(&format!("τ_{k}"), t, tr.col(&format!("tau_{k}_nm"))))
         .collect();
     files.extend(save(
         dir,
@@ -163,16 +159,16 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
                 "base CoM displacement",
                 "displacement (mm)",
                 vec![
-                    line("x", &t, drift(0)),
-                    line("y", &t, drift(1)),
-                    line("z", &t, drift(2)),
+                    line("x", t, drift(0)),
+                    line("y", t, drift(1)),
+                    line("z", t, drift(2)),
                 ],
                 false,
             ),
             p(
                 "base attitude change",
                 "angle (deg)",
-                vec![line("rotation from start", &t, angle)],
+                vec![line("rotation from start", t, angle)],
                 false,
             ),
         ],
@@ -210,8 +206,8 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
                 / l_scale
         })
         .collect();
-    let te = col(tr, "T_j");
-    let (wa, wc) = (dcol(tr, "w_act_j"), dcol(tr, "w_contact_j"));
+    let te = tr.col("T_j");
+    let (wa, wc) = (tr.diag_col("w_act_j"), tr.diag_col("w_contact_j"));
     let n = te.len().min(wa.len()).min(wc.len());
     let e_scale = te
         .first()
@@ -229,8 +225,8 @@ pub fn run_plots(tr: &Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError> {
             "momentum drift and energy balance (relative)",
             "relative error",
             vec![
-                line("|P - P0| / J", &t, dp),
-                line("|L - L0| / |L0|", &t, dl),
+                line("|P - P0| / J", t, dp),
+                line("|L - L0| / |L0|", t, dl),
                 line("|T - T0 - W_act - W_c| / scale", &t[..n], de),
             ],
             true,
@@ -247,7 +243,7 @@ pub fn compare_spin(runs: &[Trace], dir: &Path) -> Result<Vec<PathBuf>, VizError
     let mut x = (0.0f64, 1e-9f64);
     let mut scenario = String::new();
     for tr in runs {
-        let t = tr.t().to_vec();
+        let t = tr.t();
         let w = tr.xyz("omega_t_w", "_rad_s");
         let w0 = [w[0][0], w[1][0], w[2][0]];
         let n0 = (w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2])
@@ -257,12 +253,11 @@ pub fn compare_spin(runs: &[Trace], dir: &Path) -> Result<Vec<PathBuf>, VizError
             .map(|i| (0..3).map(|k| w[k][i] * w0[k]).sum::<f64>() / n0)
             .collect();
         x.1 = x.1.max(t.last().copied().unwrap_or(0.0));
-        scenario = tr.summary["scenario"].as_str().unwrap_or("").to_string();
-        lines.push(line(
-            tr.summary["controller"].as_str().unwrap_or("?"),
-            &t,
-            along,
-        ));
+        scenario = elide(
+            tr.summary["scenario"].as_str().unwrap_or(""),
+            MAX_NAME_CHARS,
+        );
+        lines.push(line(&tr.name("controller"), t, along));
     }
     save(
         dir,
