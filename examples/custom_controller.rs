@@ -104,8 +104,11 @@ pub fn run(out: &Path) -> Result<detumble::Summary, Box<dyn Error>> {
         pushing: true,
         error: f64::NAN,
     };
-    let result = detumble::run_with(&sc, Box::new(ctrl), None, out, |_| {})?;
-    detumble::viz::render_run(out, &sc)?;
+    // Claim the directory (a lock and a manifest of every file the run writes), run, draw.
+    let dir = detumble::io::outdir::OutDir::claim(out)?;
+    let result = detumble::run_with(&sc, Box::new(ctrl), None, &dir.view(), &mut [])?;
+    detumble::viz::render_into(&dir.view(), &sc, &Default::default())?;
+    dir.finish()?;
     Ok(result.summary)
 }
 

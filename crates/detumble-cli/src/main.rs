@@ -1,6 +1,5 @@
 //! The `detumble` command-line tool. Parses arguments, calls the library crates, prints
-//! results. Input errors (bad model, bad state file) exit with code 2 and one line on stderr;
-//! anything else that fails exits with code 1.
+//! results, and exits with the code of [`EXIT_CODES`] (every error printed once, one line).
 #![forbid(unsafe_code)]
 
 mod bench;
@@ -11,11 +10,21 @@ use detumble_io::LoadError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// The exit codes, as `--help` and the README list them.
+pub const EXIT_CODES: &str = "Exit codes:
+  0    a valid run, whatever its outcome (finished, stalled, aborted by a controller watchdog, timeout)
+  1    `demo` ran validly but did not finish
+  2    input refused before simulating (bad file, key, range, locked or foreign --out)
+  3    a run invalid: a guard found its own invariants broken (`compare`: any of its runs)
+  4    I/O or internal error (disk full, unwritable directory)
+  130  interrupted (SIGINT/SIGTERM); what was written is kept";
+
 #[derive(Parser)]
 #[command(
     name = "detumble",
     version,
-    about = "Free-flying space robot detumbling a tumbling satellite"
+    about = "Free-flying space robot detumbling a tumbling satellite",
+    after_help = EXIT_CODES
 )]
 struct Cli {
     #[command(subcommand)]
@@ -49,6 +58,9 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
+        /// Allow a run whose CSV files would exceed 2 GB.
+        #[arg(long)]
+        allow_large: bool,
     },
     /// The planar detumbling demo (method.md section 6) with the hybrid controller: every output.
     Demo {
@@ -61,6 +73,9 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
+        /// Allow a run whose CSV files would exceed 2 GB.
+        #[arg(long)]
+        allow_large: bool,
     },
     /// Run a scenario under every controller (hybrid, pid, impedance, none) and tabulate them.
     Compare {
@@ -72,6 +87,9 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
+        /// Allow runs whose CSV files would exceed 2 GB.
+        #[arg(long)]
+        allow_large: bool,
     },
     /// Remake the pictures (plots, animation.gif, replay.html) of an existing run directory.
     Render {
@@ -100,14 +118,37 @@ enum Command {
     },
 }
 
+/// Why a command failed, and so its exit code.
 pub(crate) enum Failure {
+    /// Input refused before simulating: 2.
     Input(LoadError),
+    /// `demo` ran validly but did not finish: 1.
+    Unfinished(String),
+    /// A run's invariants broke: 3.
+    Invalid(String),
+    /// Interrupted by a signal: 130.
+    Interrupted(String),
+    /// I/O or internal: 4.
     Other(anyhow::Error),
 }
 
 impl From<LoadError> for Failure {
     fn from(e: LoadError) -> Self {
         Failure::Input(e)
+    }
+}
+
+impl Failure {
+    fn exit(self) -> ExitCode {
+        let (code, text) = match self {
+            Failure::Input(e) => (2, e.to_string()),
+            Failure::Unfinished(m) => (1, m),
+            Failure::Invalid(m) => (3, m),
+            Failure::Interrupted(m) => (130, m),
+            Failure::Other(e) => (4, format!("{e:#}")),
+        };
+        eprintln!("error: {text}");
+        ExitCode::from(code)
     }
 }
 
@@ -145,17 +186,20 @@ fn main() -> ExitCode {
             out,
             controller,
             quiet,
-        } => run::run(&scenario, &out, controller.as_deref(), quiet),
+            allow_large,
+        } => run::run(&scenario, &out, controller.as_deref(), quiet, allow_large),
         Command::Demo {
             out,
             scenario,
             quiet,
-        } => run::demo(scenario.as_deref(), &out, quiet),
+            allow_large,
+        } => run::demo(scenario.as_deref(), &out, quiet, allow_large),
         Command::Compare {
             scenario,
             out,
             quiet,
-        } => run::compare(&scenario, &out, quiet),
+            allow_large,
+        } => run::compare(&scenario, &out, quiet, allow_large),
         Command::Render {
             scenario,
             run_dir,
@@ -177,13 +221,6 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Failure::Input(e)) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        }
-        Err(Failure::Other(e)) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(1)
-        }
+        Err(f) => f.exit(),
     }
 }

@@ -1,15 +1,17 @@
-//! `detumble run`, `demo` and `compare`: load a scenario, run it with a progress bar on a
-//! terminal (nothing on a pipe, nothing with `--quiet`), print a short aligned summary.
-//! Exit codes: 0 when the run completed (whatever its outcome, which the summary names),
-//! 1 when the simulation diverged or an output could not be written, 2 for bad input; `demo`
-//! also exits 1 unless the outcome is `finished` (the demo is the method's showcase).
+//! `detumble run`, `demo` and `compare`: load a scenario, claim the output directory (a lock
+//! and a manifest: see `detumble_io::outdir`), run with a progress bar on a terminal (nothing
+//! on a pipe, nothing with `--quiet`), draw the pictures, print a short aligned summary, and
+//! exit with the code of `crate::EXIT_CODES` (SIGINT/SIGTERM end a run `interrupted`).
 
 use crate::Failure;
 use detumble_io::LoadError;
-use detumble_io::run::{CompareRow, Outcome, RunResult};
+use detumble_io::outdir::{OutDir, OutDirError, OutView};
+use detumble_io::run::{CompareRow, Interrupt, Outcome, OutputError, Progress, RunResult};
 use detumble_io::scenario::{ControllerKind, Scenario, load_scenario};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, OnceLock};
 
 /// The demo's inputs, built in so `detumble demo` works from any directory.
 const DEMO_FILES: [(&str, &str); 3] = [
@@ -48,6 +50,48 @@ fn other(e: impl Into<anyhow::Error>) -> Failure {
     Failure::Other(e.into())
 }
 
+/// Set by SIGINT or SIGTERM: the run under way stops as `interrupted`, keeping its files.
+fn interrupt_flag() -> &'static Arc<AtomicBool> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+            // Without the handler the default action still kills the process, and the next
+            // claim of the directory cleans up: a failure here loses only the tidy ending.
+            let _ = signal_hook::flag::register(sig, Arc::clone(&flag));
+        }
+        flag
+    })
+}
+
+fn dir_failure(e: OutDirError) -> Failure {
+    if e.is_user_input() {
+        Failure::Input(LoadError::Field {
+            file: "command line".into(),
+            field: "--out".into(),
+            reason: e.to_string(),
+        })
+    } else {
+        other(e)
+    }
+}
+
+fn output_failure(e: OutputError) -> Failure {
+    match e {
+        OutputError::Dir(d) => dir_failure(d),
+        e if e.is_user_input() => Failure::Input(LoadError::Field {
+            file: "command line".into(),
+            field: "--controller".into(),
+            reason: e.to_string(),
+        }),
+        e => other(e),
+    }
+}
+
+fn claim(out: &Path) -> Result<OutDir, Failure> {
+    OutDir::claim(out).map_err(dir_failure)
+}
+
 fn parse_kind(c: &str) -> Result<ControllerKind, Failure> {
     c.parse::<ControllerKind>().map_err(|reason| {
         Failure::Input(LoadError::Field {
@@ -58,25 +102,85 @@ fn parse_kind(c: &str) -> Result<ControllerKind, Failure> {
     })
 }
 
+/// Warnings of a scenario, once, on stderr.
+fn warn(sc: &Scenario, quiet: bool) {
+    if !quiet {
+        for w in &sc.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+}
+
 fn run_one(
     sc: &Scenario,
     kind: ControllerKind,
-    out: &Path,
+    out: &OutView<'_>,
     quiet: bool,
+    allow_large: bool,
 ) -> Result<RunResult, Failure> {
-    // A controller the scenario cannot support is bad input (exit 2), found before any output.
-    let built = sc.build_controller(kind)?;
+    let built = precheck(sc, kind, allow_large)?;
     let pb = bar(quiet, kind.name());
-    let r = detumble_io::run::run_with(sc, built.controller, built.params.as_ref(), out, |f| {
-        pb.set_position((f * 900.0) as u64)
-    })
-    .map_err(other)?;
+    let mut prog = Progress::new(sc.settings.steps(), |f| pb.set_position((f * 900.0) as u64));
+    let mut stop = Interrupt(interrupt_flag());
+    let r = detumble_io::run::run_with(
+        sc,
+        built.controller,
+        built.params.as_ref(),
+        out,
+        &mut [&mut prog, &mut stop],
+    )
+    .map_err(output_failure)?;
     // Pictures: plots, animation, replay (from the files just written).
     pb.set_message("pictures");
-    let pictures = detumble_viz::render_run(out, sc);
+    let pictures = detumble_viz::render_into(out, sc, &detumble_viz::RenderOptions::default());
     pb.finish_and_clear();
-    pictures.map_err(|e| other(anyhow::anyhow!("{}: pictures: {e}", out.display())))?;
+    match (pictures, r.summary.outcome) {
+        (Ok(_), _) => {}
+        // A run cut short may have too little to draw; its own outcome is the message.
+        (Err(_), Outcome::Invalid | Outcome::Interrupted) => {}
+        (Err(e), _) => {
+            return Err(other(anyhow::anyhow!(
+                "{}: pictures: {e}",
+                out.path().display()
+            )));
+        }
+    }
+    for w in &r.summary.warnings {
+        if !quiet && !sc.warnings.contains(w) {
+            eprintln!("warning: {w}");
+        }
+    }
     Ok(r)
+}
+
+/// A controller the scenario cannot support, or a run too large to write, is bad input (exit
+/// 2): checked before the output directory is touched.
+fn precheck(
+    sc: &Scenario,
+    kind: ControllerKind,
+    allow_large: bool,
+) -> Result<detumble_core::control::BuiltController, Failure> {
+    let built = sc.build_controller(kind)?;
+    sc.check_output_size(built.controller.telemetry_names().len(), allow_large)?;
+    Ok(built)
+}
+
+/// The exit code of a run's outcome: invalid (3) or interrupted (130) are failures.
+fn verdict(r: &RunResult) -> Result<(), Failure> {
+    let s = &r.summary;
+    match s.outcome {
+        Outcome::Invalid => Err(Failure::Invalid(format!(
+            "run invalid: {}; outputs kept (marked invalid) in {}",
+            s.invalid_reason.as_deref().unwrap_or("?"),
+            r.out_dir.display()
+        ))),
+        Outcome::Interrupted => Err(Failure::Interrupted(format!(
+            "interrupted at t = {:.3} s; outputs kept in {}",
+            s.t_end_s,
+            r.out_dir.display()
+        ))),
+        _ => Ok(()),
+    }
 }
 
 fn print_summary(r: &RunResult) {
@@ -129,37 +233,32 @@ fn print_summary(r: &RunResult) {
     }
 }
 
-fn stop_on_divergence(r: &RunResult) -> Result<(), Failure> {
-    match r.summary.abort_reason.as_deref() {
-        Some(reason) if reason.starts_with("simulation stopped") => Err(other(anyhow::anyhow!(
-            "{reason}; outputs kept in {}",
-            r.out_dir.display()
-        ))),
-        _ => Ok(()),
-    }
-}
-
 pub(crate) fn run(
     scenario: &Path,
     out: &Path,
     controller: Option<&str>,
     quiet: bool,
+    allow_large: bool,
 ) -> Result<(), Failure> {
     let sc = load_scenario(scenario)?;
     let kind = match controller {
         Some(c) => parse_kind(c)?,
         None => sc.controller.kind,
     };
-    let r = run_one(&sc, kind, out, quiet)?;
+    warn(&sc, quiet);
+    precheck(&sc, kind, allow_large)?;
+    let dir = claim(out)?;
+    let r = run_one(&sc, kind, &dir.view(), quiet, allow_large)?;
+    dir.finish().map_err(dir_failure)?;
     if !quiet {
         print_summary(&r);
     }
-    stop_on_divergence(&r)
+    verdict(&r)
 }
 
 /// The demo scenario: the given file, else `scenarios/planar_detumble.toml` here, else the
-/// built-in copy written to `out/inputs/`.
-fn demo_scenario(scenario: Option<&Path>, out: &Path) -> Result<PathBuf, Failure> {
+/// built-in copy written to `out/inputs/` (registered in the run's manifest).
+fn demo_scenario(scenario: Option<&Path>, out: &OutDir) -> Result<PathBuf, Failure> {
     if let Some(p) = scenario {
         return Ok(p.to_path_buf());
     }
@@ -167,28 +266,34 @@ fn demo_scenario(scenario: Option<&Path>, out: &Path) -> Result<PathBuf, Failure
     if local.is_file() {
         return Ok(local.to_path_buf());
     }
-    let inputs = out.join("inputs");
+    let mut first = None;
     for (name, body) in DEMO_FILES {
-        let p = inputs.join(name);
-        if let Some(dir) = p.parent() {
-            std::fs::create_dir_all(dir).map_err(other)?;
-        }
-        std::fs::write(&p, body).map_err(other)?;
+        let p = out.file(format!("inputs/{name}")).map_err(dir_failure)?;
+        detumble_io::run::write_atomic(&p, body).map_err(other)?;
+        first.get_or_insert(p);
     }
-    Ok(inputs.join(DEMO_FILES[0].0))
+    Ok(first.expect("the demo has files"))
 }
 
-pub(crate) fn demo(scenario: Option<&Path>, out: &Path, quiet: bool) -> Result<(), Failure> {
-    let path = demo_scenario(scenario, out)?;
+pub(crate) fn demo(
+    scenario: Option<&Path>,
+    out: &Path,
+    quiet: bool,
+    allow_large: bool,
+) -> Result<(), Failure> {
+    let dir = claim(out)?;
+    let path = demo_scenario(scenario, &dir)?;
     let sc = load_scenario(&path)?;
-    let r = run_one(&sc, ControllerKind::Hybrid, out, quiet)?;
+    warn(&sc, quiet);
+    let r = run_one(&sc, ControllerKind::Hybrid, &dir.view(), quiet, allow_large)?;
+    dir.finish().map_err(dir_failure)?;
     if !quiet {
         print_summary(&r);
     }
-    stop_on_divergence(&r)?;
+    verdict(&r)?;
     match r.summary.outcome {
         Outcome::Finished => Ok(()),
-        o => Err(other(anyhow::anyhow!(
+        o => Err(Failure::Unfinished(format!(
             "demo did not finish (outcome {}); see {}",
             o.name(),
             out.join("summary.json").display()
@@ -232,23 +337,52 @@ pub(crate) fn table(rows: &[CompareRow]) -> String {
     out
 }
 
-pub(crate) fn compare(scenario: &Path, out: &Path, quiet: bool) -> Result<(), Failure> {
+pub(crate) fn compare(
+    scenario: &Path,
+    out: &Path,
+    quiet: bool,
+    allow_large: bool,
+) -> Result<(), Failure> {
     let sc = load_scenario(scenario)?;
+    for kind in ControllerKind::COMPARED {
+        precheck(&sc, kind, allow_large)?;
+    }
+    warn(&sc, quiet);
+    let dir = claim(out)?;
+    let view = dir.view();
     let pb = bar(quiet, "compare");
     let n = ControllerKind::COMPARED.len() as f64;
-    let (rows, runs) = detumble_io::run::compare(&sc, out, |i, f| {
-        pb.set_position(((i as f64 + f) / n * 1000.0) as u64)
-    })
-    .map_err(other)?;
+    let (rows, runs) = detumble_io::run::compare_in(
+        &sc,
+        &view,
+        |i, f| pb.set_position(((i as f64 + f) / n * 1000.0) as u64),
+        Some(interrupt_flag()),
+    )
+    .map_err(output_failure)?;
     pb.set_message("pictures");
     let mut traces = Vec::new();
+    let opts = detumble_viz::RenderOptions::default();
     for r in &runs {
-        detumble_viz::render_run(&r.out_dir, &sc)
-            .map_err(|e| other(anyhow::anyhow!("{}: pictures: {e}", r.out_dir.display())))?;
-        traces.push(detumble_viz::Trace::read(&r.out_dir).map_err(other)?);
+        let sub = view.sub(&r.summary.controller).map_err(dir_failure)?;
+        let drawn = detumble_viz::render_into(&sub, &sc, &opts);
+        let valid = !matches!(r.summary.outcome, Outcome::Invalid | Outcome::Interrupted);
+        match drawn {
+            Ok(_) => traces.push(detumble_viz::Trace::read(&r.out_dir).map_err(other)?),
+            Err(e) if valid => {
+                return Err(other(anyhow::anyhow!(
+                    "{}: pictures: {e}",
+                    r.out_dir.display()
+                )));
+            }
+            Err(_) => {}
+        }
     }
-    detumble_viz::plots::compare_spin(&traces, &out.join("plots")).map_err(other)?;
+    for f in ["plots/compare_spin.png", "plots/compare_spin.svg"] {
+        view.file(f).map_err(dir_failure)?;
+    }
+    detumble_viz::plots::compare_spin(&traces, &view.path().join("plots")).map_err(other)?;
     pb.finish_and_clear();
+    dir.finish().map_err(dir_failure)?;
     if !quiet {
         print!("{}", table(&rows));
         println!(
@@ -256,8 +390,22 @@ pub(crate) fn compare(scenario: &Path, out: &Path, quiet: bool) -> Result<(), Fa
             out.display()
         );
     }
+    // Every row is written; then the worst outcome decides the exit code.
     for r in &runs {
-        stop_on_divergence(r)?;
+        if r.summary.outcome == Outcome::Interrupted {
+            return verdict(r);
+        }
+    }
+    for r in &runs {
+        verdict(r)?;
+    }
+    if runs.len() < ControllerKind::COMPARED.len() {
+        return Err(Failure::Interrupted(format!(
+            "interrupted after {} of {} controllers; outputs kept in {}",
+            runs.len(),
+            ControllerKind::COMPARED.len(),
+            out.display()
+        )));
     }
     Ok(())
 }

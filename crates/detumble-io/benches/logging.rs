@@ -16,23 +16,34 @@ fn scenario() -> Scenario {
 }
 
 fn sim(sc: &Scenario, log_every: usize) -> Simulation {
-    let built = sc.build_controller(ControllerKind::Hybrid).expect("hybrid builds");
+    let built = sc
+        .build_controller(ControllerKind::Hybrid)
+        .expect("hybrid builds");
     let settings = SimSettings {
         log_every,
         ..sc.settings.clone()
     };
-    Simulation::new(sc.model.clone(), sc.initial.clone(), built.controller, settings).unwrap()
+    Simulation::new(
+        sc.model.clone(),
+        sc.initial.clone(),
+        built.controller,
+        settings,
+    )
+    .unwrap()
 }
 
 /// Seconds of one run, logging every row to `dir` (or nothing with `log = false`).
 fn timed(sc: &Scenario, log: bool, dir: &std::path::Path) -> f64 {
     let mut s = sim(sc, if log { 1 } else { usize::MAX });
     let names = s.telemetry_names().to_vec();
-    let mut csv = CsvLog::start(dir, sc.model.chaser.n(), &names).unwrap();
+    let out = detumble_io::outdir::OutDir::claim(dir).unwrap();
+    let mut csv = CsvLog::start(&out.view(), sc.model.chaser.n(), &names).unwrap();
     let t = Instant::now();
     s.run(&mut [&mut csv]);
     csv.finish(true).unwrap();
-    t.elapsed().as_secs_f64()
+    let wall = t.elapsed().as_secs_f64();
+    out.finish().unwrap();
+    wall
 }
 
 fn main() {

@@ -85,9 +85,9 @@ pub fn set(doc: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), 
                     .as_array_mut()
                     .ok_or_else(|| format!("'{key}' is not an array"))?;
                 let len = arr.len();
-                slot = arr
-                    .get_mut(k)
-                    .ok_or_else(|| format!("index {k} is out of range ('{key}' has {len} entries)"))?;
+                slot = arr.get_mut(k).ok_or_else(|| {
+                    format!("index {k} is out of range ('{key}' has {len} entries)")
+                })?;
             }
             *slot = value;
             return Ok(());
@@ -117,8 +117,12 @@ mod tests {
         let mut d = doc();
         set(&mut d, "target.initial.r_w_m[1]", 0.5.into()).unwrap();
         assert_eq!(d["target"]["initial"]["r_w_m"][1].as_float(), Some(0.5));
-        set(&mut d, "target.initial.omega_deg_s", toml::Value::Array(vec![1.0.into(); 3]))
-            .unwrap();
+        set(
+            &mut d,
+            "target.initial.omega_deg_s",
+            toml::Value::Array(vec![1.0.into(); 3]),
+        )
+        .unwrap();
         assert!(d["target"]["initial"].get("omega_rad_s").is_none());
         set(&mut d, "uncertainty.delay_s", 0.01.into()).unwrap();
         assert_eq!(d["uncertainty"]["delay_s"].as_float(), Some(0.01));

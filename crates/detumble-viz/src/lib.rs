@@ -113,8 +113,72 @@ pub fn render_run(dir: &Path, scenario: &Scenario) -> Result<Rendered, VizError>
     render_run_with(dir, scenario, &RenderOptions::default())
 }
 
-/// [`render_run`] with a chosen animation size.
+/// The plots of a run (each as `plots/NAME.png` and `.svg`).
+pub const RUN_PLOTS: [&str; 6] = [
+    "spin",
+    "contact_force",
+    "tip_error",
+    "joint_torques",
+    "base_drift",
+    "conservation",
+];
+
+/// Every file [`render_run`] may write, relative to the run directory.
+pub fn run_files() -> Vec<String> {
+    let mut out: Vec<String> = RUN_PLOTS
+        .iter()
+        .flat_map(|p| [format!("plots/{p}.png"), format!("plots/{p}.svg")])
+        .collect();
+    out.extend(["animation.gif".into(), "replay.html".into()]);
+    out
+}
+
+fn dir_error(e: detumble_io::outdir::OutDirError) -> VizError {
+    if e.is_user_input() {
+        VizError::Input(e.to_string())
+    } else {
+        VizError::Io(e.to_string())
+    }
+}
+
+/// [`render_run`] into a run directory the caller has claimed ([`detumble_io::outdir`]):
+/// every picture is registered in its manifest before it is written.
+pub fn render_into(
+    out: &detumble_io::outdir::OutView<'_>,
+    scenario: &Scenario,
+    opts: &RenderOptions,
+) -> Result<Rendered, VizError> {
+    opts.validate()?;
+    let dir = out.path();
+    // Check the run before registering anything, so a refused directory stays as it was.
+    Trace::read(&dir)?.check_scenario(scenario)?;
+    for f in run_files() {
+        out.file(&f).map_err(dir_error)?;
+    }
+    write_pictures(&dir, scenario, opts)
+}
+
+/// [`render_run`] with a chosen animation size. A run directory with a manifest is amended
+/// under its lock (the pictures join its manifest); one without (older runs, hand-made
+/// directories) is written as it is.
 pub fn render_run_with(
+    dir: &Path,
+    scenario: &Scenario,
+    opts: &RenderOptions,
+) -> Result<Rendered, VizError> {
+    use detumble_io::outdir::{OutDir, OutDirError};
+    match OutDir::amend(dir) {
+        Ok(out) => {
+            let r = render_into(&out.view(), scenario, opts)?;
+            out.finish().map_err(dir_error)?;
+            Ok(r)
+        }
+        Err(OutDirError::NotARun { .. }) => write_pictures(dir, scenario, opts),
+        Err(e) => Err(dir_error(e)),
+    }
+}
+
+fn write_pictures(
     dir: &Path,
     scenario: &Scenario,
     opts: &RenderOptions,

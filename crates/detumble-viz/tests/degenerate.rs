@@ -159,7 +159,7 @@ fn run_files_full_of_degenerate_values_render_in_bounded_time() {
 fn a_huge_scenario_name_is_elided_in_every_picture() {
     let mut sc = planar();
     sc.name = format!("{}_END", "n".repeat(100_000));
-    sc.duration = 0.05;
+    sc.settings.duration = 0.05;
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     detumble_io::run::run(&sc, sc.controller.kind, &out, |_| {}).unwrap();

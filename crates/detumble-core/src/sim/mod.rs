@@ -10,8 +10,8 @@ mod simulation;
 pub mod stability;
 mod world;
 
-pub use reduced_mass::reduced_mass_along_normal;
 pub use guards::{GuardTrip, Guards, Residuals, Scales, relative};
+pub use reduced_mass::reduced_mass_along_normal;
 pub use simulation::{Halt, Observer, Sample, SimSettings, Simulation, Stop};
 pub use world::{
     Accumulators, ContactSample, Observation, StepError, WorldData, WorldModel, WorldState,

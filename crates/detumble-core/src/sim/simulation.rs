@@ -126,6 +126,8 @@ pub enum Halt {
     Invalid(GuardTrip),
 }
 
+impl std::error::Error for Halt {}
+
 impl std::fmt::Display for Halt {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
@@ -321,7 +323,10 @@ impl Simulation {
     /// observers, then integrates and checks the invariants. `Ok(Break)` when an observer
     /// stopped the run (nothing was stepped); `Err` when the physics broke (the step diverged:
     /// the state stays the last good one; or a guard tripped on the new state).
-    pub fn advance(&mut self, observers: &mut [&mut dyn Observer]) -> Result<ControlFlow<()>, Halt> {
+    pub fn advance(
+        &mut self,
+        observers: &mut [&mut dyn Observer],
+    ) -> Result<ControlFlow<()>, Halt> {
         if let Some(h) = &self.halted {
             return Err(h.clone());
         }

@@ -38,7 +38,12 @@ pub struct ContactModes {
 /// The modes of `law` and `friction` on the reduced mass `m_star` (kg) at a push of `lambda_ref`
 /// newtons (Hunt–Crossley is linearised at the depth of that push; friction's damping is
 /// μ λ_ref / v_slip).
-pub fn contact_modes(law: &ContactLaw, friction: &Friction, m_star: f64, lambda_ref: f64) -> ContactModes {
+pub fn contact_modes(
+    law: &ContactLaw,
+    friction: &Friction,
+    m_star: f64,
+    lambda_ref: f64,
+) -> ContactModes {
     let (k, c) = match *law {
         ContactLaw::KelvinVoigt { stiffness, damping } => (stiffness, damping),
         ContactLaw::HuntCrossley {
@@ -188,6 +193,9 @@ mod tests {
         let c = contact_modes(&kv(1e4, 20.0), &f, 5.0, 2.0).check(1e-3);
         assert!(!c.stable && c.mode == "friction", "{c:?}");
         let text = contact_modes(&kv(1e12, 20.0), &f0, 5.0, 2.0).describe(&kv(1e12, 20.0), 1e-3);
-        assert!(text.contains("1.000e12") && text.contains("stability limit"), "{text}");
+        assert!(
+            text.contains("1.000e12") && text.contains("stability limit"),
+            "{text}"
+        );
     }
 }

@@ -223,8 +223,7 @@ impl Monitor {
 
     /// Relative residuals (P, L, energy) of the whole run so far, at the last state's integrals.
     pub fn relative_residuals(&self, last: &WorldState) -> [f64; 3] {
-        self.scales
-            .relative(&self.o0, &last.acc, &self.residuals)
+        self.scales.relative(&self.o0, &last.acc, &self.residuals)
     }
 
     /// Closes an open contact gap at the end of the run (time `t`).

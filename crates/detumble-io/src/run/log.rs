@@ -8,8 +8,8 @@
 //! [`CsvLog::finish`]); knows nothing of what the columns mean beyond [`super::csv`].
 
 use super::OutputError;
-use crate::outdir::OutView;
 use super::csv::{RowWriter, csv_header, diag_header, diag_values, state_values};
+use crate::outdir::OutView;
 use detumble_core::control::Phase;
 use detumble_core::sim::{Observer, Sample};
 use std::fs::File;

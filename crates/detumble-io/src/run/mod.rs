@@ -13,10 +13,10 @@ mod log;
 mod summary;
 
 pub use checks::{ImpulseRelations, Monitor, impulse_relations};
+pub use compare::compare_in;
 pub use compare::{CompareRow, compare, comparison_csv};
 pub use csv::{DIAG_FIXED, RowWriter, csv_header, diag_header, diag_values, state_values};
 pub use log::CsvLog;
-pub use compare::compare_in;
 pub use summary::{
     Checks, ImpedanceSummary, MomentumDrift, Outcome, PushSummary, RunEnd, RunFacts, Summary,
     TelemetryRange,
@@ -26,9 +26,9 @@ use crate::outdir::{OutDir, OutDirError, OutView};
 use crate::scenario::{ControllerKind, Scenario};
 use detumble_core::control::{Controller, HybridParams};
 use detumble_core::sim::{Observer, Sample, Simulation, Stop};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// What a run produced.
@@ -157,7 +157,13 @@ pub fn run(
         .map_err(|e| OutputError::Controller(e.to_string()))?;
     let out = OutDir::claim(dir)?;
     let mut prog = Progress::new(sc.settings.steps(), progress);
-    let r = run_with(sc, built.controller, built.params.as_ref(), &out.view(), &mut [&mut prog])?;
+    let r = run_with(
+        sc,
+        built.controller,
+        built.params.as_ref(),
+        &out.view(),
+        &mut [&mut prog],
+    )?;
     out.finish()?;
     Ok(r)
 }

@@ -67,7 +67,7 @@ pub(super) fn build(
             chaser_from_str(&text, &name, Some(&f.chaser.tip))?
         }
         (None, Some(base)) => crate::inline_chaser::build(
-            &file,
+            file,
             base,
             &f.chaser.links,
             &f.chaser.tip,

@@ -87,4 +87,3 @@ pub(super) struct SimSec {
     #[serde(default)]
     pub(super) guards: Guards,
 }
-

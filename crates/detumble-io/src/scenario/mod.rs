@@ -106,8 +106,13 @@ impl Scenario {
             kind,
             ..self.controller.clone()
         };
-        build_controller(&cfg, &self.model, &self.initial, self.settings.control_period())
-            .map_err(|e| controller_error(&self.file, e))
+        build_controller(
+            &cfg,
+            &self.model,
+            &self.initial,
+            self.settings.control_period(),
+        )
+        .map_err(|e| controller_error(&self.file, e))
     }
 
     /// The task frame of the scenario's `[controller.task]` (to measure tracking errors of any
@@ -205,7 +210,10 @@ pub fn load_scenario_str(
     if text.len() > MAX_TEXT {
         return Err(LoadError::Read {
             file: file.into(),
-            reason: format!("{} bytes; a scenario may have at most {MAX_TEXT}", text.len()),
+            reason: format!(
+                "{} bytes; a scenario may have at most {MAX_TEXT}",
+                text.len()
+            ),
         });
     }
     let syntax = |e: toml::de::Error| {

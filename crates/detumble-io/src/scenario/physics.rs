@@ -43,11 +43,9 @@ pub fn modes(sc: &Scenario) -> ContactModes {
         &sc.initial.target,
         w.tip_radius,
     );
-    let lambda_ref = sc
-        .controller
-        .task
-        .as_ref()
-        .map_or(LAMBDA_REF_N, |_| sc.controller.push.f_max_n.max(LAMBDA_REF_N));
+    let lambda_ref = sc.controller.task.as_ref().map_or(LAMBDA_REF_N, |_| {
+        sc.controller.push.f_max_n.max(LAMBDA_REF_N)
+    });
     contact_modes(&w.law, &w.friction, m_star, lambda_ref)
 }
 
@@ -66,7 +64,10 @@ pub fn check(sc: &Scenario) -> Result<Vec<String>, LoadError> {
         return Err(field(
             sc,
             "sim.dt_s",
-            format!("{} s must be below sim.duration_s ({} s)", st.dt, st.duration),
+            format!(
+                "{} s must be below sim.duration_s ({} s)",
+                st.dt, st.duration
+            ),
         ));
     }
     let steps = (st.duration / st.dt).round();
@@ -102,7 +103,13 @@ fn apart_at_start(sc: &Scenario) -> Result<(), LoadError> {
     let mut d = ChaserData::new(&w.chaser);
     kinematics::forward_kinematics(&w.chaser, &mut d, c);
     let a_t = *t.quat_b_w.to_rotation_matrix().matrix();
-    let tip = detect(&w.target.geometry, &t.r_b_w, &a_t, &d.tip_pos_w, w.tip_radius);
+    let tip = detect(
+        &w.target.geometry,
+        &t.r_b_w,
+        &a_t,
+        &d.tip_pos_w,
+        w.tip_radius,
+    );
     if tip.depth > 0.0 {
         return Err(field(
             sc,
@@ -114,7 +121,10 @@ fn apart_at_start(sc: &Scenario) -> Result<(), LoadError> {
         ));
     }
     for k in 0..=w.chaser.n() {
-        for (what, p) in [("centre of mass", d.com_w[k]), ("frame origin", d.origin_w[k])] {
+        for (what, p) in [
+            ("centre of mass", d.com_w[k]),
+            ("frame origin", d.origin_w[k]),
+        ] {
             let inside = detect(&w.target.geometry, &t.r_b_w, &a_t, &p, 0.0);
             if inside.depth > 0.0 {
                 return Err(field(

@@ -176,7 +176,12 @@ mod tests {
         assert!(e.1.contains("kg"), "{}", e.1);
         let e = check(&doc("[c]\nyaw_deg = 1e308\n")).unwrap_err();
         assert!(e.1.contains("deg"), "{}", e.1);
-        assert!(check(&doc("[c]\nomega_deg_s = [0.0, 0.0, 5.0]\nyaw_deg = -30.0\n")).is_ok());
+        assert!(
+            check(&doc(
+                "[c]\nomega_deg_s = [0.0, 0.0, 5.0]\nyaw_deg = -30.0\n"
+            ))
+            .is_ok()
+        );
         let e = check(&doc("[sim]\ndt_s = 1e-300\n")).unwrap_err();
         assert_eq!(e.0, "sim.dt_s");
         assert!(check(&doc("[x]\nwhatever = 1e13\n")).is_err());
@@ -184,7 +189,10 @@ mod tests {
 
     #[test]
     fn exact_names_win_over_suffixes() {
-        assert_eq!(rule_for("slip_velocity_m_s").unwrap().key, "slip_velocity_m_s");
+        assert_eq!(
+            rule_for("slip_velocity_m_s").unwrap().key,
+            "slip_velocity_m_s"
+        );
         assert_eq!(rule_for("v_b_w_m_s").unwrap().key, "_m_s");
         assert_eq!(rule_for("r_w_m").unwrap().key, "_m");
         assert_eq!(rule_for("accel_m_s2").unwrap().key, "_m_s2");

@@ -25,7 +25,7 @@ fn base() -> &'static Path {
             let dir = tempfile::tempdir().unwrap();
             let out = dir.path().join("base");
             let mut sc = planar();
-            sc.duration = 0.05;
+            sc.settings.duration = 0.05;
             detumble_io::run::run(&sc, sc.controller.kind, &out, |_| {}).unwrap();
             (dir, out)
         })
