@@ -1,5 +1,5 @@
 //! The sections of a scenario file as serde reads them (`deny_unknown_fields` everywhere, so a
-//! misspelt key is an error naming it and its line). Plain data: [`super::build`] turns it
+//! misspelt key is an error naming it and its line). Plain data: `super::build` turns it
 //! into a world.
 
 use detumble_core::control::ControllerConfig;

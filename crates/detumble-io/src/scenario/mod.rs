@@ -3,7 +3,7 @@
 //! file, the line (where the parser knows it) or the key, and the reason.
 //!
 //! In order: the text ([`MAX_TEXT`]), its syntax and keys ([`file`]), every number's range
-//! ([`ranges`]), the build ([`build`]: degrees converted, files the scenario names read through
+//! ([`ranges`]), the build (`build`: degrees converted, files the scenario names read through
 //! a [`Source`], relative to the scenario), the controller settings against the world, then the
 //! physics ([`physics`]: step, contact stability, bodies apart, the task's point on a face).
 
