@@ -98,20 +98,39 @@ pub fn parse_state(
         f_h_w: Vector6::from(s.F_h.unwrap_or_default()),
         f_b_w: Vector6::new(f0[0], f0[1], f0[2], n0[0], n0[1], n0[2]),
     };
-    let all = state
-        .r_b_w
-        .iter()
-        .chain(state.q.iter())
-        .chain(state.v_b_w.iter())
-        .chain(state.omega_b_w.iter())
-        .chain(state.qd.iter())
-        .chain(loads.tau.iter())
-        .chain(loads.f_h_w.iter())
-        .chain(loads.f_b_w.iter());
-    if !all.into_iter().all(|x| x.is_finite()) {
-        return Err(field_err("(numbers)", "every number must be finite".into()));
+    // Finite, and within the ranges a scenario allows for the same quantities.
+    let rate = 1e3f64.to_radians();
+    let fields: [(&str, &[f64], f64, &str); 9] = [
+        ("R0", state.r_b_w.as_slice(), 1e4, "m"),
+        ("q", state.q.as_slice(), 1e4, "rad or m"),
+        ("v0", state.v_b_w.as_slice(), 1e3, "m/s"),
+        ("w0", state.omega_b_w.as_slice(), rate, "rad/s"),
+        ("qd", state.qd.as_slice(), rate, "rad/s or m/s"),
+        ("tau", loads.tau.as_slice(), 1e7, "N m"),
+        ("F_h", loads.f_h_w.as_slice(), 1e7, "N, N m"),
+        ("F0", &loads.f_b_w.as_slice()[0..3], 1e7, "N"),
+        ("N0", &loads.f_b_w.as_slice()[3..6], 1e7, "N m"),
+    ];
+    for (name, v, max, unit) in fields {
+        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite() || x.abs() > max) {
+            let why = if x.is_finite() {
+                format!("entry {i} = {x:e} is out of range (|value| <= {max:e} {unit})")
+            } else {
+                format!("entry {i} must be a finite number (got {x})")
+            };
+            return Err(field_err(name, why));
+        }
     }
     Ok((state, loads))
+}
+
+fn has_null(v: &Value) -> bool {
+    match v {
+        Value::Null => true,
+        Value::Array(a) => a.iter().any(has_null),
+        Value::Object(m) => m.values().any(has_null),
+        _ => false,
+    }
 }
 
 /// Renders a report with one matrix row per line (nested objects indented, numbers in full
@@ -215,5 +234,12 @@ pub fn report(
     );
     out.insert("kinetic_energy".into(), num(me.kinetic_energy));
     out.insert("system_com".into(), vec(&me.com_w));
+    // A number too large for the dynamics (overflow to inf or NaN) is reported, never printed
+    // as null.
+    if let Some(k) = out.iter().find(|(_, v)| has_null(v)).map(|(k, _)| k) {
+        return Err(format!(
+            "'{k}' is not finite for this state: the numbers overflow (check the state and the model's scale)"
+        ));
+    }
     Ok(Value::Object(out))
 }
