@@ -31,10 +31,7 @@ fn run_passive_impact_writes_csv_and_summary() {
             6002,
             "header + initial row + one per step"
         );
-        for name in ["timeseries.csv", "diagnostics.csv", "summary.json"] {
-            let tmp = detumble_io::atomic::temp_path(&dir.path().join(name));
-            assert!(!tmp.exists(), "{} left behind", tmp.display());
-        }
+        common::assert_no_temporaries(dir.path());
         let s: Value = serde_json::from_str(
             &std::fs::read_to_string(dir.path().join("summary.json")).unwrap(),
         )

@@ -112,7 +112,11 @@ pub fn parse_state(
         ("N0", &loads.f_b_w.as_slice()[3..6], 1e7, "N m"),
     ];
     for (name, v, max, unit) in fields {
-        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite() || x.abs() > max) {
+        if let Some((i, x)) = v
+            .iter()
+            .enumerate()
+            .find(|(_, x)| !x.is_finite() || x.abs() > max)
+        {
             let why = if x.is_finite() {
                 format!("entry {i} = {x:e} is out of range (|value| <= {max:e} {unit})")
             } else {

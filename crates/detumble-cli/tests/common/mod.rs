@@ -33,3 +33,19 @@ pub fn assert_input_error(out: &Output, file: &str, needles: &[&str]) {
         assert!(err.contains(n), "'{n}' missing in: {err}");
     }
 }
+
+/// No `.partial-*` temporary anywhere under `dir`.
+pub fn assert_no_temporaries(dir: &Path) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().to_string();
+        assert!(
+            !name.starts_with(detumble_io::atomic::TEMP_PREFIX),
+            "{} left behind",
+            p.display()
+        );
+        if p.is_dir() {
+            assert_no_temporaries(&p);
+        }
+    }
+}
