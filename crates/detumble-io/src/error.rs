@@ -43,6 +43,42 @@ pub enum LoadError {
         #[source]
         source: ModelError,
     },
+    /// A URDF element is misplaced, duplicated, incomplete or over a count limit. Found by the
+    /// scan that runs before the URDF parser, so the line is known.
+    #[error("{file}:{line}: {element}: {reason}")]
+    Element {
+        /// Path.
+        file: String,
+        /// 1-based line of the element's start tag.
+        line: u64,
+        /// `link 'x'`, `joint 'y' <origin>`, `robot`, or `<tag>` outside a named element.
+        element: String,
+        /// Why.
+        reason: String,
+    },
+    /// An attribute of a URDF element is missing, malformed or out of range.
+    #[error("{file}:{line}: {element}: attribute '{attribute}': {reason}")]
+    Attribute {
+        /// Path.
+        file: String,
+        /// 1-based line of the element's start tag.
+        line: u64,
+        /// `link 'x' <inertial><mass>`, `joint 'y'`, ...
+        element: String,
+        /// Attribute name.
+        attribute: String,
+        /// Why (quotes the offending value, shortened).
+        reason: String,
+    },
+    /// An input is larger than its size limit; checked before it is parsed, so no input can
+    /// exhaust the stack or the memory.
+    #[error("{file}: larger than {limit}, the size limit for this input")]
+    TooLarge {
+        /// Path.
+        file: String,
+        /// The limit, human-readable (`16 MiB (16777216 bytes)`).
+        limit: String,
+    },
     /// A TOML/JSON syntax or schema error at a known place (`file:line:col`).
     #[error("{location}: {reason}")]
     Syntax {
