@@ -44,23 +44,9 @@ pub struct DirSource(pub PathBuf);
 impl Source for DirSource {
     fn read(&self, rel: &str) -> Result<(String, String), LoadError> {
         let p = self.0.join(rel);
+        // Size-capped even for pipes and devices (`/dev/zero` as a URDF path).
         let file = p.display().to_string();
-        let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
-        if len > crate::urdf::MAX_URDF_BYTES as u64 {
-            return Err(LoadError::Read {
-                file,
-                reason: format!(
-                    "{len} bytes; a model file may have at most {}",
-                    crate::urdf::MAX_URDF_BYTES
-                ),
-            });
-        }
-        std::fs::read_to_string(&p)
-            .map(|t| (t, file.clone()))
-            .map_err(|e| LoadError::Read {
-                file,
-                reason: e.to_string(),
-            })
+        Ok((crate::urdf::read_urdf(&p, &file)?, file))
     }
 }
 
