@@ -162,3 +162,61 @@ fn base_actuation_is_accounted_in_momentum_and_energy() {
     assert!(dl < 1e-9 * moved.max(o0.l_w.norm()), "L residual {dl:e}");
     assert!(de < 1e-9 * t.max(1.0), "energy residual {de:e}");
 }
+
+/// Echoes the measured time and first joint angle as torques.
+#[derive(Debug)]
+struct Echo;
+
+impl detumble_core::control::Controller for Echo {
+    fn name(&self) -> &str {
+        "echo"
+    }
+    fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Status {
+        cmd.tau[0] = m.t;
+        cmd.tau[1] = m.chaser.q[0];
+        Status::running(Phase::Custom("ECHO"))
+    }
+}
+
+/// A sensor that offsets the first joint encoder.
+struct Biased;
+
+impl detumble_core::sim::Sensor for Biased {
+    fn sense(&mut self, exact: &Measurement, out: &mut Measurement) {
+        out.clone_from(exact);
+        out.chaser.q[0] += 0.25;
+    }
+}
+
+/// Latency: a command reaches the plant `delay` control samples after its measurement (zeros
+/// before); a sensor changes only what the controller sees, never the plant's state.
+#[test]
+fn delay_and_sensor_act_on_the_controller_only() {
+    let (model, s) = planar_world(20.0, 0.0, 5.0);
+    let q0 = s.chaser.q[0];
+    let settings = SimSettings {
+        control_every: 2,
+        ..SimSettings::new(1e-3, 0.05)
+    };
+    let mut sim = Simulation::new(model, s, Box::new(Echo), settings)
+        .unwrap()
+        .with_delay(3)
+        .with_sensor(Box::new(Biased));
+    let mut seen = Vec::new();
+    let mut watch = |x: &Sample<'_>| {
+        seen.push((x.state.t, x.command.tau[0], x.command.tau[1], x.state.chaser.q[0]));
+        ControlFlow::Continue(())
+    };
+    assert_eq!(sim.run(&mut [&mut watch]), Stop::Completed);
+    for (k, (t, tau_t, tau_q, _)) in seen.iter().enumerate().take(50) {
+        let sample = k / 2; // control sample index
+        if sample < 3 {
+            assert!(tau_t.abs() < 1e-300 && tau_q.abs() < 1e-300, "k {k}: {tau_t}");
+        } else {
+            let measured_at = ((sample - 3) * 2) as f64 * 1e-3;
+            assert!((tau_t - measured_at).abs() < 1e-12, "k {k} t {t}: {tau_t} vs {measured_at}");
+            assert!((tau_q - 0.25 - q0).abs() < 1e-3, "the sensor's bias reaches the command");
+        }
+    }
+    assert!((seen[0].3 - q0).abs() < 1e-300, "the plant starts where it was");
+}

@@ -12,7 +12,7 @@ mod world;
 
 pub use guards::{GuardTrip, Guards, Residuals, Scales, relative};
 pub use reduced_mass::reduced_mass_along_normal;
-pub use simulation::{Halt, Observer, Sample, SimSettings, Simulation, Stop};
+pub use simulation::{Halt, Observer, Sample, Sensor, SimSettings, Simulation, Stop};
 pub use world::{
     Accumulators, ContactSample, Observation, StepError, WorldData, WorldModel, WorldState,
     observe, step,

@@ -104,6 +104,14 @@ pub struct Sample<'a> {
     pub last: bool,
 }
 
+/// What the controller senses: turns the exact [`Measurement`] of the state into the one the
+/// controller gets (noise, bias, estimation). Only what the controller believes changes; the
+/// plant stays exact.
+pub trait Sensor: Send {
+    /// Writes the sensed measurement of `exact` into `out` (same shapes; no allocation).
+    fn sense(&mut self, exact: &Measurement, out: &mut Measurement);
+}
+
 /// Sees every step of a run; `Break` stops the run before the next step (the observer keeps
 /// its own reason).
 pub trait Observer {
@@ -157,7 +165,15 @@ pub struct Simulation {
     obs: Observation,
     controller: Box<dyn Controller>,
     meas: Measurement,
+    /// The exact measurement, when a sensor makes `meas` from it.
+    exact: Measurement,
+    sensor: Option<Box<dyn Sensor>>,
+    /// The command the plant holds.
     cmd: Command,
+    /// Latency: the controller's commands wait here `delay.len() - 1` samples (a ring; the
+    /// slot at `delay_head` is the newest).
+    delay: Vec<Command>,
+    delay_head: usize,
     phase: Phase,
     end: Option<(End, f64)>,
     telemetry: Vec<f64>,
@@ -167,6 +183,13 @@ pub struct Simulation {
     steps: u64,
     halted: Option<Halt>,
     guards: Option<GuardState>,
+}
+
+fn copy_command(from: &Command, to: &mut Command) {
+    to.tau.copy_from(&from.tau);
+    to.base_force_w = from.base_force_w;
+    to.base_torque_w = from.base_torque_w;
+    to.wheel_torque_b = from.wheel_torque_b;
 }
 
 impl std::fmt::Debug for Simulation {
@@ -206,7 +229,11 @@ impl Simulation {
         Ok(Self {
             guards,
             meas: Measurement::zeros(&model.chaser),
+            exact: Measurement::zeros(&model.chaser),
+            sensor: None,
             cmd: Command::zeros(n),
+            delay: vec![Command::zeros(n)],
+            delay_head: 0,
             phase: Phase::Passive,
             end: None,
             telemetry: vec![f64::NAN; telemetry_names.len()],
@@ -221,6 +248,22 @@ impl Simulation {
             state: initial,
             model,
         })
+    }
+
+    /// Measurements go through `sensor` (noise, estimation) before the controller sees them.
+    pub fn with_sensor(mut self, sensor: Box<dyn Sensor>) -> Self {
+        self.sensor = Some(sensor);
+        self
+    }
+
+    /// Each command reaches the plant `samples` control samples after the measurement it was
+    /// computed from (measurement-to-torque latency of `samples` control periods); before
+    /// that the plant holds zeros.
+    pub fn with_delay(mut self, samples: usize) -> Self {
+        let n = self.model.chaser.n();
+        self.delay = vec![Command::zeros(n); samples + 1];
+        self.delay_head = 0;
+        self
     }
 
     /// The world's constants.
@@ -276,9 +319,14 @@ impl Simulation {
         self.guards.as_ref().map(|g| &g.cfg)
     }
 
-    /// The measurement of the current state (an exact sensor).
+    /// The measurement of the current state: exact, then through the sensor if there is one.
     fn measure(&mut self) {
-        let (s, o, m) = (&self.state, &self.obs, &mut self.meas);
+        let m = if self.sensor.is_some() {
+            &mut self.exact
+        } else {
+            &mut self.meas
+        };
+        let (s, o) = (&self.state, &self.obs);
         m.t = s.t;
         let (c, mc) = (&s.chaser, &mut m.chaser);
         mc.r_b_w = c.r_b_w;
@@ -291,6 +339,9 @@ impl Simulation {
         let f = o.contact.force_on_tip_w;
         m.f_tip_w = f;
         m.m_tip_w = (o.contact.prox.point_w - o.tip_pos_w).cross(&f);
+        if let Some(sensor) = &mut self.sensor {
+            sensor.sense(&self.exact, &mut self.meas);
+        }
     }
 
     fn emit(
@@ -333,7 +384,27 @@ impl Simulation {
         let k = self.step;
         if k % self.settings.control_every as u64 == 0 {
             self.measure();
-            let st = self.controller.update(&self.meas, &mut self.cmd);
+            let st = if self.delay.len() == 1 {
+                self.controller.update(&self.meas, &mut self.cmd)
+            } else {
+                // The controller writes the newest slot (it holds its own previous command);
+                // the plant gets the oldest.
+                let d = self.delay.len();
+                let prev = self.delay_head;
+                self.delay_head = (prev + 1) % d;
+                let (a, b) = (prev.min(self.delay_head), prev.max(self.delay_head));
+                let (lo, hi) = self.delay.split_at_mut(b);
+                let (from, to) = if prev < self.delay_head {
+                    (&lo[a], &mut hi[0])
+                } else {
+                    (&hi[0], &mut lo[a])
+                };
+                copy_command(from, to);
+                let st = self.controller.update(&self.meas, &mut self.delay[self.delay_head]);
+                let oldest = (self.delay_head + 1) % d;
+                copy_command(&self.delay[oldest], &mut self.cmd);
+                st
+            };
             self.phase = st.phase;
             if let (Some(e), None) = (st.end, &self.end) {
                 self.end = Some((e, self.state.t));
