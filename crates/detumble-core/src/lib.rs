@@ -35,5 +35,7 @@ pub mod target;
 
 pub use data::ChaserData;
 pub use error::ModelError;
-pub use model::{BodyInertia, ChaserModel, JointKind, JointSpec, ModelBuilder, Tip, TipSpec};
+pub use model::{
+    BodyInertia, ChaserModel, JointKind, JointLimits, JointSpec, ModelBuilder, Tip, TipSpec,
+};
 pub use state::{ChaserLoads, ChaserState};

@@ -113,6 +113,43 @@ pub enum JointKind {
     Prismatic,
 }
 
+/// Limits of a joint (URDF `<limit>`); unlimited by default. The plant clips the commanded
+/// effort to `effort`; the position and velocity limits are for controllers' watchdogs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lowest position, rad or m.
+    pub lower: f64,
+    /// Highest position, rad or m.
+    pub upper: f64,
+    /// Largest |rate|, rad/s or m/s.
+    pub velocity: f64,
+    /// Largest |torque|, N m (or |force|, N).
+    pub effort: f64,
+}
+
+impl JointLimits {
+    /// No limits.
+    pub fn none() -> Self {
+        Self {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            velocity: f64::INFINITY,
+            effort: f64::INFINITY,
+        }
+    }
+
+    /// Whether `q` is within the position limits.
+    pub fn contains(&self, q: f64) -> bool {
+        q >= self.lower && q <= self.upper
+    }
+}
+
+impl Default for JointLimits {
+    fn default() -> Self {
+        Self::none()
+    }
+}
+
 /// One moving joint and the body it carries.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointSpec {
@@ -130,6 +167,8 @@ pub struct JointSpec {
     pub body_name: String,
     /// Mass properties of the child body, in its frame (= the joint frame after the motion).
     pub body: BodyInertia,
+    /// Limits (position, velocity, effort).
+    pub limits: JointLimits,
 }
 
 /// The end-tip frame as the builder takes it: a frame rigidly attached to a named link.
@@ -276,6 +315,24 @@ impl ModelBuilder {
             }
             j.axis /= len;
             j.body.validate(&j.body_name)?;
+            let l = &j.limits;
+            if l.lower.is_nan() || l.upper.is_nan() || l.lower > l.upper {
+                return Err(ModelError::Invalid {
+                    element: format!("joint '{}'", j.name),
+                    field: "limit".into(),
+                    reason: format!("needs lower <= upper (got {} and {})", l.lower, l.upper),
+                });
+            }
+            if !(l.velocity > 0.0 && l.effort > 0.0) {
+                return Err(ModelError::Invalid {
+                    element: format!("joint '{}'", j.name),
+                    field: "limit".into(),
+                    reason: format!(
+                        "velocity and effort must be > 0 (got {} and {})",
+                        l.velocity, l.effort
+                    ),
+                });
+            }
         }
         let tip = match self.tip {
             None => None,
@@ -378,6 +435,7 @@ mod tests {
             axis,
             body_name: "l1".into(),
             body: body(1.0, [1.0; 3]),
+            limits: JointLimits::none(),
         };
         let m = ModelBuilder::new("m", "base", body(10.0, [1.0; 3]))
             .joint(j(Vector3::new(0.0, 0.0, 2.0)))

@@ -204,19 +204,36 @@ fn delay_and_sensor_act_on_the_controller_only() {
         .with_sensor(Box::new(Biased));
     let mut seen = Vec::new();
     let mut watch = |x: &Sample<'_>| {
-        seen.push((x.state.t, x.command.tau[0], x.command.tau[1], x.state.chaser.q[0]));
+        seen.push((
+            x.state.t,
+            x.command.tau[0],
+            x.command.tau[1],
+            x.state.chaser.q[0],
+        ));
         ControlFlow::Continue(())
     };
     assert_eq!(sim.run(&mut [&mut watch]), Stop::Completed);
     for (k, (t, tau_t, tau_q, _)) in seen.iter().enumerate().take(50) {
         let sample = k / 2; // control sample index
         if sample < 3 {
-            assert!(tau_t.abs() < 1e-300 && tau_q.abs() < 1e-300, "k {k}: {tau_t}");
+            assert!(
+                tau_t.abs() < 1e-300 && tau_q.abs() < 1e-300,
+                "k {k}: {tau_t}"
+            );
         } else {
             let measured_at = ((sample - 3) * 2) as f64 * 1e-3;
-            assert!((tau_t - measured_at).abs() < 1e-12, "k {k} t {t}: {tau_t} vs {measured_at}");
-            assert!((tau_q - 0.25 - q0).abs() < 1e-3, "the sensor's bias reaches the command");
+            assert!(
+                (tau_t - measured_at).abs() < 1e-12,
+                "k {k} t {t}: {tau_t} vs {measured_at}"
+            );
+            assert!(
+                (tau_q - 0.25 - q0).abs() < 1e-3,
+                "the sensor's bias reaches the command"
+            );
         }
     }
-    assert!((seen[0].3 - q0).abs() < 1e-300, "the plant starts where it was");
+    assert!(
+        (seen[0].3 - q0).abs() < 1e-300,
+        "the plant starts where it was"
+    );
 }

@@ -77,6 +77,7 @@ pub fn build(
             axis: Vector3::from(l.axis),
             body_name: l.name.clone(),
             body: body(l.mass_kg, l.com_m, &l.inertia_kg_m2),
+            limits: detumble_core::JointLimits::none(),
         });
         if l.name == tip {
             tip_body = Some(k + 1);

@@ -62,6 +62,7 @@ mod tests {
             axis: Vector3::z(),
             body_name: "l1".into(),
             body: base.clone(),
+            limits: crate::model::JointLimits::none(),
         };
         let model = ModelBuilder::new("m", "base", base)
             .joint(joint)

@@ -400,7 +400,9 @@ impl Simulation {
                     (&hi[0], &mut lo[a])
                 };
                 copy_command(from, to);
-                let st = self.controller.update(&self.meas, &mut self.delay[self.delay_head]);
+                let st = self
+                    .controller
+                    .update(&self.meas, &mut self.delay[self.delay_head]);
                 let oldest = (self.delay_head + 1) % d;
                 copy_command(&self.delay[oldest], &mut self.cmd);
                 st

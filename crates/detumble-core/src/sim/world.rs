@@ -225,7 +225,11 @@ fn derivative(
     let c = cs.prox.point_w;
     // On the tip: force f at c, i.e. moment (c - p_h) × f about the tip point.
     let m_h = (c - dc.tip_pos_w).cross(&f);
-    lc.tau.copy_from(&cmd.tau);
+    // The actuators saturate: the plant applies at most each joint's effort limit.
+    for (j, t) in lc.tau.iter_mut().enumerate() {
+        let e = model.chaser.joints[j].limits.effort;
+        *t = cmd.tau[j].clamp(-e, e);
+    }
     lc.f_h_w = Vector6::new(f.x, f.y, f.z, m_h.x, m_h.y, m_h.z);
     // On the base: thrusters (external) and the wheels' reaction (internal), at the base CoM.
     let f0 = cmd.base_force_w;
@@ -243,7 +247,7 @@ fn derivative(
     kt.set(&s.target, &dt.udot);
     let ch = &s.chaser;
     *ka = Accumulators {
-        w_act: cmd.tau.dot(&ch.qd),
+        w_act: lc.tau.dot(&ch.qd),
         w_base: f0.dot(&ch.v_b_w) + n0.dot(&ch.omega_b_w),
         ext_impulse_w: f0,
         ext_ang_impulse_w: ch.r_b_w.cross(&f0) + cmd.base_torque_w,

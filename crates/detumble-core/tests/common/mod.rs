@@ -42,6 +42,7 @@ pub fn planar3() -> ChaserModel {
         axis: Vector3::z(),
         body_name: format!("{name}_link"),
         body,
+        limits: detumble_core::JointLimits::none(),
     };
     ModelBuilder::new("planar3", "base", base)
         .joint(j("j1", 0.5, rod(10.0, 1.0)))
@@ -88,6 +89,7 @@ pub fn chain3d(n: usize, prismatic: &[usize], seed: u64) -> ChaserModel {
                 com: Vector3::new(u(-0.1, 0.1), u(-0.1, 0.1), u(0.1, 0.3)),
                 inertia: inertia(d, [u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)]),
             },
+            limits: detumble_core::JointLimits::none(),
         });
     }
     b.tip(TipSpec {

@@ -80,6 +80,18 @@ pub(super) fn build(
             ));
         }
     };
+    let mut chaser = chaser;
+    if let Some(limit) = f.chaser.torque_limit_nm {
+        if !(limit > 0.0) {
+            return Err(err(
+                "chaser.torque_limit_nm",
+                format!("must be > 0 (got {limit})"),
+            ));
+        }
+        for j in &mut chaser.joints {
+            j.limits.effort = j.limits.effort.min(limit);
+        }
+    }
     let n = chaser.n();
     // Chaser initial state.
     let ci = &f.chaser.initial;

@@ -31,6 +31,9 @@ pub(super) struct ChaserSec {
     pub(super) tip_offset_m: [f64; 3],
     #[serde(default)]
     pub(super) tip_radius_m: f64,
+    /// Actuator saturation, N m: the plant clips every joint at the smaller of this and the
+    /// URDF effort limit.
+    pub(super) torque_limit_nm: Option<f64>,
     pub(super) initial: ChaserInit,
 }
 

@@ -55,6 +55,7 @@ pub const RULES: &[Rule] = &[
     r("damping_n_s_m", 0.0, 1e12, false, "N s/m"),
     r("contact_damping_n_s_m", 0.0, 1e12, false, "N s/m"),
     r("tau_max", 0.0, 1e7, false, "N m"),
+    r("torque_limit_nm", 0.0, 1e7, false, "N m"),
     r("log_every", 1.0, 1e12, false, ""),
     r("kp_nm_rad", 0.0, 1e9, false, "N m/rad"),
     r("kd_nm_s_rad", 0.0, 1e9, false, "N m s/rad"),

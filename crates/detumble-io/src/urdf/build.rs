@@ -12,7 +12,9 @@
 use super::scan::Outline;
 use crate::error::LoadError;
 use detumble_core::math::rpy_to_matrix;
-use detumble_core::{BodyInertia, ChaserModel, JointKind, JointSpec, ModelBuilder, TipSpec};
+use detumble_core::{
+    BodyInertia, ChaserModel, JointKind, JointLimits, JointSpec, ModelBuilder, TipSpec,
+};
 use nalgebra::{Matrix3, Vector3};
 use std::collections::HashMap;
 
@@ -229,6 +231,7 @@ impl<'a> Builder<'a> {
                     axis: Vector3::from(j.axis.xyz.0),
                     body_name: start.to_string(),
                     body: bodies[body].clone(),
+                    limits: limits(j),
                 });
             }
             match moving.as_slice() {
@@ -294,4 +297,28 @@ impl<'a> Builder<'a> {
             source,
         })
     }
+}
+
+/// The joint's `<limit>`: urdf-rs fills an absent one with zeros, which no real joint has (a
+/// zero effort or velocity limit would freeze it), so all zeros mean "unlimited". `continuous`
+/// joints have no position limits. A zero effort or velocity alone also means "not given".
+fn limits(j: &urdf_rs::Joint) -> JointLimits {
+    let l = &j.limit;
+    let mut out = JointLimits::none();
+    let given = |x: f64| x > 0.0 && x.is_finite();
+    if given(l.effort) {
+        out.effort = l.effort;
+    }
+    if given(l.velocity) {
+        out.velocity = l.velocity;
+    }
+    let positional = matches!(
+        j.joint_type,
+        urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic
+    );
+    if positional && l.lower < l.upper {
+        out.lower = l.lower;
+        out.upper = l.upper;
+    }
+    out
 }
