@@ -82,7 +82,7 @@ pub(super) fn build(
     };
     let mut chaser = chaser;
     if let Some(limit) = f.chaser.torque_limit_nm {
-        if !(limit > 0.0) {
+        if limit <= 0.0 {
             return Err(err(
                 "chaser.torque_limit_nm",
                 format!("must be > 0 (got {limit})"),
