@@ -36,6 +36,7 @@ pub mod target;
 pub use data::ChaserData;
 pub use error::ModelError;
 pub use model::{
-    BodyInertia, ChaserModel, JointKind, JointLimits, JointSpec, ModelBuilder, Tip, TipSpec,
+    BodyInertia, ChaserModel, CollisionShape, JointKind, JointLimits, JointSpec, ModelBuilder,
+    Shape, Tip, TipSpec,
 };
 pub use state::{ChaserLoads, ChaserState};

@@ -197,6 +197,48 @@ pub struct Tip {
     pub pos: Vector3<f64>,
 }
 
+/// A collision shape, in the frame of the body that carries it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// A sphere.
+    Sphere {
+        /// Centre, m.
+        center: Vector3<f64>,
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A capsule: all points within `radius` of the segment `a`-`b` (URDF cylinders are read
+    /// as the capsules that contain them).
+    Capsule {
+        /// One end of the axis, m.
+        a: Vector3<f64>,
+        /// The other end, m.
+        b: Vector3<f64>,
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A box.
+    Box {
+        /// Centre, m.
+        center: Vector3<f64>,
+        /// Orientation in the body frame.
+        rot: Matrix3<f64>,
+        /// Half extents, m.
+        half: Vector3<f64>,
+    },
+}
+
+/// A collision shape of a chaser link (URDF `<collision>`), carried by body `body`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CollisionShape {
+    /// The URDF link it came from (fixed links are lumped into their body).
+    pub link: String,
+    /// Index of the body carrying it (0 = base).
+    pub body: usize,
+    /// The shape in that body's frame.
+    pub shape: Shape,
+}
+
 /// A validated chaser: base + serial chain (+ optional tip). Immutable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChaserModel {
@@ -210,6 +252,9 @@ pub struct ChaserModel {
     pub joints: Vec<JointSpec>,
     /// End tip, if one was named.
     pub tip: Option<Tip>,
+    /// Collision shapes of the base and links (checked against the target every step; the tip
+    /// link's own shapes are the contact's, not a collision).
+    pub collision: Vec<CollisionShape>,
     /// Sum of all body masses, kg.
     pub total_mass: f64,
     /// Per joint, precomputed by the builder: `P`, `P [a×]`, `P [a×]²` with `P` = `parent_rot`,
@@ -259,6 +304,7 @@ pub struct ModelBuilder {
     base: BodyInertia,
     joints: Vec<JointSpec>,
     tip: Option<TipSpec>,
+    collision: Vec<CollisionShape>,
 }
 
 impl ModelBuilder {
@@ -270,7 +316,14 @@ impl ModelBuilder {
             base,
             joints: Vec::new(),
             tip: None,
+            collision: Vec::new(),
         }
+    }
+
+    /// Adds a collision shape (its `body` must be 0..=n once every joint is added).
+    pub fn collision(mut self, shape: CollisionShape) -> Self {
+        self.collision.push(shape);
+        self
     }
 
     /// Appends a moving joint carrying a new body at the end of the chain.
@@ -360,6 +413,28 @@ impl ModelBuilder {
                 })
             }
         };
+        for c in &self.collision {
+            let ok = match &c.shape {
+                Shape::Sphere { center, radius } => {
+                    center.iter().all(|x| x.is_finite()) && *radius >= 0.0
+                }
+                Shape::Capsule { a, b, radius } => {
+                    a.iter().chain(b.iter()).all(|x| x.is_finite()) && *radius >= 0.0
+                }
+                Shape::Box { center, rot, half } => {
+                    center.iter().chain(rot.iter()).all(|x| x.is_finite())
+                        && half.iter().all(|h| *h > 0.0 && h.is_finite())
+                }
+            };
+            if c.body > self.joints.len() || !ok {
+                return Err(ModelError::Invalid {
+                    element: format!("link '{}'", c.link),
+                    field: "collision".into(),
+                    reason: "a shape must be finite, with sizes >= 0, on a body of the model"
+                        .into(),
+                });
+            }
+        }
         let total_mass = self.base.mass + self.joints.iter().map(|j| j.body.mass).sum::<f64>();
         let frames = self
             .joints
@@ -376,6 +451,7 @@ impl ModelBuilder {
             base: self.base,
             joints: self.joints,
             tip,
+            collision: self.collision,
             total_mass,
         })
     }

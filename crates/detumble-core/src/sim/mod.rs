@@ -4,6 +4,7 @@
 //! alongside the state; [`Simulation`] owns the loop that samples a controller once per control
 //! period and hands every step to observers. Must not know about files.
 
+pub mod collision;
 mod guards;
 mod reduced_mass;
 mod simulation;

@@ -7,6 +7,7 @@
 //! pairing of [`super::observe`] with the next step is private here). Must not know about files:
 //! observers do the I/O.
 
+use super::collision::{Overlap, first_overlap};
 use super::guards::{GuardState, GuardTrip, Guards};
 use super::world::{self, Observation, StepError, WorldData, WorldModel, WorldState, observe};
 use crate::control::{
@@ -132,6 +133,14 @@ pub enum Halt {
     Diverged(StepError),
     /// An invariant guard tripped.
     Invalid(GuardTrip),
+    /// A chaser link (not the tip) touched the target: an uncommanded contact, which the world
+    /// has no force for.
+    Collision {
+        /// The link and depth.
+        overlap: Overlap,
+        /// When, s.
+        t: f64,
+    },
 }
 
 impl std::error::Error for Halt {}
@@ -141,6 +150,12 @@ impl std::fmt::Display for Halt {
         match self {
             Halt::Diverged(e) => write!(f, "{e}"),
             Halt::Invalid(g) => write!(f, "{g}"),
+            Halt::Collision { overlap, t } => write!(
+                f,
+                "uncommanded contact: link '{}' touched the target at t = {t:.3} s ({:.1} mm deep)",
+                overlap.link,
+                overlap.depth * 1e3
+            ),
         }
     }
 }
@@ -432,6 +447,18 @@ impl Simulation {
         }
         self.obs = observe(&self.model, &mut self.data, &self.state);
         self.step += 1;
+        if !self.model.chaser.collision.is_empty() {
+            if let Some(overlap) = first_overlap(
+                &self.model.chaser,
+                &self.data.chaser,
+                &self.model.target,
+                &self.state.target.r_b_w,
+                &self.data.target.rot_w[0],
+            ) {
+                let t = self.state.t;
+                return Err(self.halt(Halt::Collision { overlap, t }));
+            }
+        }
         self.check(false)?;
         Ok(ControlFlow::Continue(()))
     }

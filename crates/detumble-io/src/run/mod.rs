@@ -25,7 +25,7 @@ pub use summary::{
 use crate::outdir::{OutDir, OutDirError, OutView};
 use crate::scenario::{ControllerKind, Scenario};
 use detumble_core::control::{Controller, HybridParams};
-use detumble_core::sim::{Observer, Sample, Simulation, Stop};
+use detumble_core::sim::{Halt, Observer, Sample, Simulation, Stop};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -204,6 +204,7 @@ pub fn run_with(
     let wall = started.elapsed().as_secs_f64();
     logged?;
     let run_end = match &stop {
+        Stop::Halted(h @ Halt::Collision { .. }) => RunEnd::Collision(h.to_string()),
         Stop::Halted(h) => RunEnd::Invalid(format!("{h}; likely cause: {}", sc.likely_cause())),
         Stop::Observer => RunEnd::Interrupted,
         Stop::Completed => RunEnd::Completed,

@@ -309,6 +309,8 @@ pub enum RunEnd {
     Invalid(String),
     /// Stopped by the user.
     Interrupted,
+    /// A chaser link touched the target (uncommanded contact): the run aborts, with why.
+    Collision(String),
 }
 
 /// The inputs of a summary that are not the monitor's.
@@ -355,6 +357,10 @@ pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
             invalid = Some(why.clone());
         }
         RunEnd::Interrupted => outcome = Outcome::Interrupted,
+        RunEnd::Collision(why) => {
+            outcome = Outcome::Aborted;
+            reason = Some(why.clone());
+        }
     }
     let ratio = |x: f64| (w0 > 0.0).then(|| x / w0);
     let target = &sc.model.target.body.base;

@@ -120,6 +120,18 @@ fn apart_at_start(sc: &Scenario) -> Result<(), LoadError> {
             ),
         ));
     }
+    if let Some(o) =
+        detumble_core::sim::collision::first_overlap(&w.chaser, &d, &w.target, &t.r_b_w, &a_t)
+    {
+        return Err(field(
+            sc,
+            "target.initial.r_w_m",
+            format!(
+                "the target overlaps the chaser at t = 0: the collision shape of link '{}' is {:.3} m inside it",
+                o.link, o.depth
+            ),
+        ));
+    }
     for k in 0..=w.chaser.n() {
         for (what, p) in [
             ("centre of mass", d.com_w[k]),

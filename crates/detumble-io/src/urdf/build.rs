@@ -13,7 +13,8 @@ use super::scan::Outline;
 use crate::error::LoadError;
 use detumble_core::math::rpy_to_matrix;
 use detumble_core::{
-    BodyInertia, ChaserModel, JointKind, JointLimits, JointSpec, ModelBuilder, TipSpec,
+    BodyInertia, ChaserModel, CollisionShape, JointKind, JointLimits, JointSpec, ModelBuilder,
+    Shape, TipSpec,
 };
 use nalgebra::{Matrix3, Vector3};
 use std::collections::HashMap;
@@ -278,6 +279,21 @@ impl<'a> Builder<'a> {
         for j in joints {
             builder = builder.joint(j);
         }
+        // Collision shapes, in the frame of the body each link was lumped into (sorted by link
+        // name so the model does not depend on the hash map's order).
+        let mut placed: Vec<(&&str, &Place)> = places.iter().collect();
+        placed.sort_by_key(|(name, _)| **name);
+        for (name, place) in placed {
+            for c in &self.link(name)?.collision {
+                if let Some(shape) = collision_shape(c, place) {
+                    builder = builder.collision(CollisionShape {
+                        link: name.to_string(),
+                        body: place.body,
+                        shape,
+                    });
+                }
+            }
+        }
         if let Some(tip) = tip {
             let place = places.get(tip).ok_or_else(|| LoadError::Structure {
                 file: self.file.into(),
@@ -321,4 +337,31 @@ fn limits(j: &urdf_rs::Joint) -> JointLimits {
         out.upper = l.upper;
     }
     out
+}
+
+/// A URDF `<collision>` in its body's frame: boxes and spheres as they are, cylinders and
+/// capsules as capsules along their local z (a cylinder is contained in its capsule, so the
+/// test is conservative). Meshes have no shape here.
+fn collision_shape(c: &urdf_rs::Collision, place: &Place) -> Option<Shape> {
+    let rot = place.rot * rpy_to_matrix(c.origin.rpy.0);
+    let center = place.pos + place.rot * Vector3::from(c.origin.xyz.0);
+    let axis = |length: f64| rot * Vector3::z() * (0.5 * length);
+    Some(match &c.geometry {
+        urdf_rs::Geometry::Box { size } => Shape::Box {
+            center,
+            rot,
+            half: Vector3::from(size.0) * 0.5,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere {
+            center,
+            radius: *radius,
+        },
+        urdf_rs::Geometry::Cylinder { radius, length }
+        | urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
+            a: center - axis(*length),
+            b: center + axis(*length),
+            radius: *radius,
+        },
+        urdf_rs::Geometry::Mesh { .. } => return None,
+    })
 }
