@@ -89,16 +89,17 @@ pub fn run(out: &Path) -> Result<detumble::Summary, Box<dyn Error>> {
         "/../../scenarios/planar_detumble.toml"
     );
     let sc = detumble::load_scenario(Path::new(path))?;
-    let task = sc
+    let (point, normal) = sc
         .controller
         .task
         .as_ref()
-        .ok_or("the scenario has no task")?;
+        .and_then(|t| t.point_and_normal())
+        .ok_or("the scenario has no fixed contact point")?;
     let ctrl = TipPd {
         model: sc.model.chaser.clone(),
         data: ChaserData::new(&sc.model.chaser),
-        p_c_t: task.contact_point_t_m.into(),
-        n_t: Vector3::from(task.normal_t).normalize(),
+        p_c_t: point.into(),
+        n_t: Vector3::from(normal).normalize(),
         depth: 0.005,
         z: None,
         pushing: true,

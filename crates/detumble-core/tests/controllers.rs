@@ -15,12 +15,7 @@ use nalgebra::Vector3;
 use std::ops::ControlFlow;
 
 fn task() -> TaskConfig {
-    TaskConfig {
-        mode: TaskMode::Planar,
-        contact_point_t_m: [-0.5, 0.3, 0.0],
-        normal_t: [-1.0, 0.0, 0.0],
-        approach_axis_e: [1.0, 0.0, 0.0],
-    }
+    TaskConfig::fixed(TaskMode::Planar, [-0.5, 0.3, 0.0], [-1.0, 0.0, 0.0])
 }
 
 fn run(cfg: &ControllerConfig, seconds: f64) -> Simulation {
@@ -44,7 +39,7 @@ fn hybrid_detumbles_the_planar_case_in_the_core_loop() {
     let spin = sim.state().target.omega_b_w.norm() / 5f64.to_radians();
     assert!(spin < 0.01, "spin ratio {spin}");
     assert_eq!(sim.phase(), Phase::Finished);
-    assert_eq!(sim.telemetry_names().len(), 9);
+    assert_eq!(sim.telemetry_names().len(), 10);
 }
 
 #[test]
@@ -53,13 +48,19 @@ fn schedule_a_and_the_baselines_run_from_the_same_parts() {
     a.push.schedule = PushSchedule::Constant;
     let sim = run(&a, 10.0);
     assert_eq!(sim.end().map(|(e, _)| e.clone()), Some(End::Finished));
-    // The stiff PID stops on the sign change too, after a hard contact.
+    // The stiff PID stops on the sign change too, after a hard contact, with spin left (it
+    // over-delivers: the target counter-rotates); no point brakes that, so it ends STALLED.
     let pid = run(
         &ControllerConfig::with_task(ControllerKind::Pid, task()),
-        6.0,
+        10.0,
     );
     assert_eq!(pid.controller().name(), "pid");
-    assert_eq!(pid.end().map(|(e, _)| e.clone()), Some(End::Finished));
+    assert!(
+        matches!(pid.end(), Some((End::Stalled(r), _)) if r.contains("left")),
+        "{:?}",
+        pid.end()
+    );
+    assert_eq!(pid.phase(), Phase::Stalled);
     // The inertial impedance never finishes: it knows nothing of the spin.
     let imp = run(
         &ControllerConfig::with_task(ControllerKind::Impedance, task()),
@@ -72,7 +73,7 @@ fn schedule_a_and_the_baselines_run_from_the_same_parts() {
 #[test]
 fn a_point_on_the_wrong_side_is_refused_with_its_reason() {
     let mut t = task();
-    t.contact_point_t_m = [-0.5, -0.3, 0.0];
+    t.contact_point_t_m = Some([-0.5, -0.3, 0.0]);
     let sim = run(&ControllerConfig::with_task(ControllerKind::Hybrid, t), 0.5);
     match sim.end() {
         Some((End::Aborted(r), t)) => {

@@ -44,12 +44,7 @@ fn no_alloc_in_world_loop_with_hybrid_controller() {
     use detumble_core::sim::{Sample, SimSettings, Simulation};
     use std::ops::ControlFlow;
     let (model, s) = common::planar_world(20.0, 0.0, 5.0);
-    let task = TaskConfig {
-        mode: TaskMode::Planar,
-        contact_point_t_m: [-0.5, 0.3, 0.0],
-        normal_t: [-1.0, 0.0, 0.0],
-        approach_axis_e: [1.0, 0.0, 0.0],
-    };
+    let task = TaskConfig::fixed(TaskMode::Planar, [-0.5, 0.3, 0.0], [-1.0, 0.0, 0.0]);
     let cfg = ControllerConfig::with_task(ControllerKind::Hybrid, task);
     let built = build_controller(&cfg, &model, &s, 1e-3).unwrap();
     let mut sim = Simulation::new(model, s, built.controller, SimSettings::new(1e-3, 6.0)).unwrap();

@@ -51,6 +51,19 @@ pub fn h_star(model: &ChaserModel, data: &mut ChaserData) {
     }
 }
 
+/// Fills `j_star` = J_m - J_b (H_b⁻¹ H_bm) (eq. 3). Needs [`hb_inv_hbm`] and the tip Jacobian.
+pub fn j_star(model: &ChaserModel, data: &mut ChaserData) {
+    for j in 0..model.n() {
+        for r in 0..6 {
+            let mut s = data.j_tip[(r, 6 + j)];
+            for k in 0..6 {
+                s -= data.j_tip[(r, k)] * data.hb_inv_hbm[(k, j)];
+            }
+            data.j_star[(r, j)] = s;
+        }
+    }
+}
+
 /// Fills J*, H*, c* and x_gh-dot. Needs CRBA, bias and the tip Jacobian of this state.
 pub fn generalized(model: &ChaserModel, data: &mut ChaserData, state: &ChaserState) {
     let n = model.n();
@@ -65,16 +78,7 @@ pub fn generalized(model: &ChaserModel, data: &mut ChaserData, state: &ChaserSta
         }
         data.c_star[j] = s;
     }
-    // J* = J_m - J_b (H_b⁻¹ H_bm).
-    for j in 0..n {
-        for r in 0..6 {
-            let mut s = data.j_tip[(r, 6 + j)];
-            for k in 0..6 {
-                s -= data.j_tip[(r, k)] * data.hb_inv_hbm[(k, j)];
-            }
-            data.j_star[(r, j)] = s;
-        }
-    }
+    j_star(model, data);
     // x_gh-dot = J_b H_b⁻¹ [P; L_b], with [P; L_b] = H_b x_b-dot + H_bm qd. Since
     // H_b⁻¹ H_b x_b-dot = x_b-dot, this is J_b (x_b-dot + H_b⁻¹ H_bm qd).
     let mut xb = Vector6::new(

@@ -30,6 +30,17 @@ impl Approach {
         self.z = z;
     }
 
+    /// Restarts from `z` moving at `z_dot` (a release backing out from where the push was).
+    pub fn reset(&mut self, z: f64, z_dot: f64) {
+        self.z = z;
+        self.z_dot = z_dot;
+    }
+
+    /// The reference now, m.
+    pub fn z(&self) -> f64 {
+        self.z
+    }
+
     /// Advances one period `dt`: toward the standoff, or down at the descent speed once
     /// `descend`; returns the reference with the acceleration of this period.
     pub fn step(&mut self, descend: bool, dt: f64) -> NormalRef {

@@ -105,6 +105,18 @@ pub enum TaskMode {
     Spatial,
 }
 
+/// Where the tip pushes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ContactChoice {
+    /// At the given `contact_point_t_m` with `normal_t`, every push.
+    #[default]
+    Fixed,
+    /// The controller picks the face and point of each push (method-3d.md, `[controller.select]`).
+    Auto,
+}
+
 /// The desired contact, fixed in the target frame (method.md 4.1).
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
@@ -113,10 +125,15 @@ pub struct TaskConfig {
     /// Planar or spatial.
     #[cfg_attr(feature = "serde", serde(default))]
     pub mode: TaskMode,
-    /// Desired contact point relative to the target CoM, target frame, m.
-    pub contact_point_t_m: [f64; 3],
-    /// Outward face normal at the contact point, target frame (normalised on use).
-    pub normal_t: [f64; 3],
+    /// A given point, or chosen by the controller.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub contact: ContactChoice,
+    /// Desired contact point relative to the target CoM, target frame, m (`fixed`).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub contact_point_t_m: Option<[f64; 3]>,
+    /// Outward face normal at the contact point, target frame, normalised on use (`fixed`).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub normal_t: Option<[f64; 3]>,
     /// Tip axis (tip frame) that points along -normal.
     #[cfg_attr(feature = "serde", serde(default = "x_axis"))]
     pub approach_axis_e: [f64; 3],
@@ -277,6 +294,9 @@ pub struct PushConfig {
     pub t_d_s: f64,
     /// Linear ramp of F_ref after touch-down, s (0: step).
     pub ramp_s: f64,
+    /// When a push ends with spin left, F_ref ramps to zero over this time before the tip
+    /// backs out, s.
+    pub release_s: f64,
     /// FINISHED when |ω_t| < this fraction of |ω_0|.
     pub finish_fraction: f64,
 }
@@ -288,6 +308,7 @@ impl Default for PushConfig {
             f_max_n: 2.0,
             t_d_s: 0.5,
             ramp_s: 0.0,
+            release_s: 0.5,
             finish_fraction: 0.005,
         }
     }
@@ -312,6 +333,13 @@ pub struct ApproachConfig {
     pub sync_s: f64,
     /// Touch-down threshold on the measured push, N.
     pub touch_force_n: f64,
+    /// Speed of the tip's transit to a newly chosen point (at the standoff), m/s.
+    pub transit_speed_m_s: f64,
+    /// Turn rate of the tip's attitude during a transit, rad/s.
+    pub transit_rate_rad_s: f64,
+    /// Spatial tasks: after FINISHED, STALLED or ABORT the tip backs out to this far beyond
+    /// the target's bounding sphere, m.
+    pub retreat_margin_m: f64,
 }
 
 impl Default for ApproachConfig {
@@ -323,6 +351,89 @@ impl Default for ApproachConfig {
             soft_start_s: 0.1,
             sync_s: 1.0,
             touch_force_n: 0.05,
+            transit_speed_m_s: 0.05,
+            transit_rate_rad_s: 0.2,
+            retreat_margin_m: 0.3,
+        }
+    }
+}
+
+/// Re-selection of the contact (method-3d.md §2-3): which points qualify, when a push ends.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct SelectConfig {
+    /// Smallest braking efficiency `η = -(ω·τ_u)/(|ω||τ_u|)` to start or keep a push.
+    pub eta_min: f64,
+    /// A push ends once η stays below `eta_min` this long, s.
+    pub hold_s: f64,
+    /// With spin left and no point reaching `eta_min`, wait at most this long, then STALLED, s.
+    pub max_wait_s: f64,
+    /// Candidate points keep this far from a face's edges (at least the tip radius), m.
+    pub edge_margin_m: f64,
+    /// Points sampled per face side (odd, so a face's centre line is sampled).
+    pub grid: usize,
+}
+
+impl Default for SelectConfig {
+    fn default() -> Self {
+        Self {
+            eta_min: 0.3,
+            hold_s: 0.2,
+            max_wait_s: 5.0,
+            edge_margin_m: 0.05,
+            grid: 11,
+        }
+    }
+}
+
+/// Thrusters: bounded force and torque on the base.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct ThrusterConfig {
+    /// Largest |F_0|, N.
+    pub max_force_n: f64,
+    /// Largest |N_0|, N m.
+    pub max_torque_nm: f64,
+}
+
+/// Reaction wheels: bounded torque and stored momentum.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct WheelConfig {
+    /// Largest |torque| per axis, N m.
+    pub max_torque_nm: f64,
+    /// Largest stored |momentum| per axis, N m s.
+    pub capacity_n_m_s: f64,
+}
+
+/// Base control (`[chaser.base_control]`): outside PUSH the thrusters hold the base CoM at its
+/// offset from the target CoM when the last push ended (at t = 0 before the first) and the
+/// base attitude inertially fixed; during PUSH they are off and the base floats, as the paper
+/// assumes. Reaction wheels hold the attitude at all times. No base control by default.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct BaseControlConfig {
+    /// Thrusters, if any.
+    pub thrusters: Option<ThrusterConfig>,
+    /// Reaction wheels, if any.
+    pub reaction_wheels: Option<WheelConfig>,
+    /// Natural frequency of the base PD, rad/s.
+    pub omega_n_rad_s: f64,
+    /// Damping ratio of the base PD.
+    pub zeta: f64,
+}
+
+impl Default for BaseControlConfig {
+    fn default() -> Self {
+        Self {
+            thrusters: None,
+            reaction_wheels: None,
+            omega_n_rad_s: 0.5,
+            zeta: 1.0,
         }
     }
 }
@@ -382,6 +493,11 @@ pub struct ControllerConfig {
     pub approach: ApproachConfig,
     /// Watchdogs.
     pub watchdog: WatchdogConfig,
+    /// Contact re-selection.
+    pub select: SelectConfig,
+    /// Base control; a scenario gives it in `[chaser.base_control]`, not in `[controller]`.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub base: BaseControlConfig,
 }
 
 impl Default for ControllerConfig {
@@ -396,6 +512,8 @@ impl Default for ControllerConfig {
             push: PushConfig::default(),
             approach: ApproachConfig::default(),
             watchdog: WatchdogConfig::default(),
+            select: SelectConfig::default(),
+            base: BaseControlConfig::default(),
         }
     }
 }
@@ -521,6 +639,7 @@ impl ControllerConfig {
         Check::pos("push.f_max_n", p.f_max_n)?;
         Check::pos("push.t_d_s", p.t_d_s)?;
         Check::nonneg("push.ramp_s", p.ramp_s)?;
+        Check::nonneg("push.release_s", p.release_s)?;
         Check::fraction("push.finish_fraction", p.finish_fraction, false)?;
         let a = &self.approach;
         Check::nonneg("approach.standoff_m", a.standoff_m)?;
@@ -529,6 +648,46 @@ impl ControllerConfig {
         Check::nonneg("approach.soft_start_s", a.soft_start_s)?;
         Check::nonneg("approach.sync_s", a.sync_s)?;
         Check::pos("approach.touch_force_n", a.touch_force_n)?;
+        Check::pos("approach.transit_speed_m_s", a.transit_speed_m_s)?;
+        Check::pos("approach.transit_rate_rad_s", a.transit_rate_rad_s)?;
+        Check::nonneg("approach.retreat_margin_m", a.retreat_margin_m)?;
+        let sel = &self.select;
+        if !(sel.eta_min > -1.0 && sel.eta_min < 1.0) {
+            return Err(ConfigError::new(
+                "select.eta_min",
+                format!("must be in (-1, 1) (got {})", sel.eta_min),
+            ));
+        }
+        Check::nonneg("select.hold_s", sel.hold_s)?;
+        Check::nonneg("select.max_wait_s", sel.max_wait_s)?;
+        Check::nonneg("select.edge_margin_m", sel.edge_margin_m)?;
+        if sel.grid < 1 || sel.grid > crate::control::select::MAX_GRID || sel.grid % 2 == 0 {
+            return Err(ConfigError::new(
+                "select.grid",
+                format!(
+                    "must be odd, 1 to {} (got {})",
+                    crate::control::select::MAX_GRID,
+                    sel.grid
+                ),
+            ));
+        }
+        let b = &self.base;
+        Check::pos("base_control.omega_n_rad_s", b.omega_n_rad_s)?;
+        Check::pos("base_control.zeta", b.zeta)?;
+        if let Some(t) = &b.thrusters {
+            Check::pos("base_control.thrusters.max_force_n", t.max_force_n)?;
+            Check::nonneg("base_control.thrusters.max_torque_nm", t.max_torque_nm)?;
+        }
+        if let Some(w) = &b.reaction_wheels {
+            Check::pos(
+                "base_control.reaction_wheels.max_torque_nm",
+                w.max_torque_nm,
+            )?;
+            Check::pos(
+                "base_control.reaction_wheels.capacity_n_m_s",
+                w.capacity_n_m_s,
+            )?;
+        }
         let w = &self.watchdog;
         Check::pos("watchdog.max_tangential_m", w.max_tangential_m)?;
         Check::fraction("watchdog.reach_fraction", w.reach_fraction, true)?;
@@ -541,13 +700,61 @@ impl ControllerConfig {
 }
 
 impl TaskConfig {
-    /// Checks the task: finite numbers, a non-zero normal (in the x-y plane for planar tasks)
-    /// and approach axis.
+    /// A task at a fixed point with outward normal `n`.
+    pub fn fixed(mode: TaskMode, point: [f64; 3], normal: [f64; 3]) -> Self {
+        Self {
+            mode,
+            contact: ContactChoice::Fixed,
+            contact_point_t_m: Some(point),
+            normal_t: Some(normal),
+            approach_axis_e: [1.0, 0.0, 0.0],
+        }
+    }
+
+    /// A task whose points the controller chooses.
+    pub fn auto(mode: TaskMode) -> Self {
+        Self {
+            mode,
+            contact: ContactChoice::Auto,
+            contact_point_t_m: None,
+            normal_t: None,
+            approach_axis_e: [1.0, 0.0, 0.0],
+        }
+    }
+
+    /// The fixed point and normal, if the task has them.
+    pub fn point_and_normal(&self) -> Option<([f64; 3], [f64; 3])> {
+        self.contact_point_t_m.zip(self.normal_t)
+    }
+
+    /// Checks the task: a point and normal when fixed (none when auto), finite numbers, a
+    /// non-zero normal (in the x-y plane for planar tasks) and approach axis.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        Check::vector("task.contact_point_t_m", &self.contact_point_t_m, false)?;
-        Check::vector("task.normal_t", &self.normal_t, true)?;
         Check::vector("task.approach_axis_e", &self.approach_axis_e, true)?;
-        let n = self.normal_t;
+        let (p, n) = match (self.contact, self.contact_point_t_m, self.normal_t) {
+            (ContactChoice::Fixed, Some(p), Some(n)) => (p, n),
+            (ContactChoice::Fixed, None, _) => {
+                return Err(ConfigError::new(
+                    "task.contact_point_t_m",
+                    "is needed with contact = \"fixed\" (or set contact = \"auto\")",
+                ));
+            }
+            (ContactChoice::Fixed, _, None) => {
+                return Err(ConfigError::new(
+                    "task.normal_t",
+                    "is needed with contact = \"fixed\" (or set contact = \"auto\")",
+                ));
+            }
+            (ContactChoice::Auto, None, None) => return Ok(()),
+            (ContactChoice::Auto, _, _) => {
+                return Err(ConfigError::new(
+                    "task.contact",
+                    "\"auto\" chooses the point: give no contact_point_t_m or normal_t",
+                ));
+            }
+        };
+        Check::vector("task.contact_point_t_m", &p, false)?;
+        Check::vector("task.normal_t", &n, true)?;
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
         if self.mode == TaskMode::Planar && n[2].abs() > 1e-9 * len {
             return Err(ConfigError::new(
@@ -564,12 +771,7 @@ mod tests {
     use super::*;
 
     fn task() -> TaskConfig {
-        TaskConfig {
-            mode: TaskMode::Planar,
-            contact_point_t_m: [-0.5, 0.3, 0.0],
-            normal_t: [-1.0, 0.0, 0.0],
-            approach_axis_e: [1.0, 0.0, 0.0],
-        }
+        TaskConfig::fixed(TaskMode::Planar, [-0.5, 0.3, 0.0], [-1.0, 0.0, 0.0])
     }
 
     #[test]
@@ -611,9 +813,11 @@ mod tests {
             key(&|c| c.gains.inner_zeta = f64::NAN).key,
             "gains.inner_zeta"
         );
-        let e = key(&|c| c.task.as_mut().unwrap().normal_t = [0.0, 0.0, 1.0]);
+        let e = key(&|c| c.task.as_mut().unwrap().normal_t = Some([0.0, 0.0, 1.0]));
         assert!(e.reason.contains("x-y plane"), "{e}");
-        let e = key(&|c| c.task.as_mut().unwrap().normal_t = [0.0; 3]);
+        let e = key(&|c| c.task.as_mut().unwrap().normal_t = None);
+        assert!(e.reason.contains("needed"), "{e}");
+        let e = key(&|c| c.task.as_mut().unwrap().normal_t = Some([0.0; 3]));
         assert!(e.reason.contains("non-zero"), "{e}");
         let e = key(&|c| {
             c.impedance.stiffness_n_m = Some(400.0);

@@ -1,20 +1,25 @@
 //! The target-frame controllers of method.md 4 and 8, composed from parts: the hybrid
 //! controller (admittance along the normal, PID elsewhere, push schedule), and the `pid`
 //! (position ramp instead of the admittance) and `impedance` (inertial anchor instead of the
-//! target frame) baselines. All three share the approach, the tracking PIDs, the supervisor and
-//! the J* resolver; they differ only in their [`NormalLaw`] and [`FinishRule`].
+//! target frame) baselines. All three share the approach, the tracking PIDs, the supervisor,
+//! the push cycle of [`super::cycle`] (contact re-selection, release, transit), the base
+//! control and the J* resolver; they differ only in their [`NormalLaw`] and [`FinishRule`].
 //!
 //! Also [`build_controller`]: any built-in controller from a [`ControllerConfig`] and a world.
 //! Reads only the [`Measurement`]; evaluates its own copy of the arm model.
 
 use super::approach::Approach;
-use super::config::{ConfigError, ControllerConfig, ControllerKind, PushSchedule};
-use super::normal::{Admittance, InertialAnchor, NormalInput, NormalLaw, NormalRef, PositionRamp};
+use super::base::BaseControl;
+use super::config::{ConfigError, ContactChoice, ControllerConfig, ControllerKind, PushSchedule};
+use super::cycle::NullSpace;
+use super::motion::{Retreat, Transit, bounding_radius};
+use super::normal::{Admittance, InertialAnchor, NormalLaw, NormalRef, PositionRamp};
 use super::params::HybridParams;
 use super::pid::Tracking;
 use super::resolve::Resolver;
+use super::select::{Face, SelectParams, TorqueFree, faces};
 use super::simple::{JointHold, NoControl};
-use super::supervisor::{FinishRule, Supervisor, Watch};
+use super::supervisor::{FinishRule, Supervisor};
 use super::task::{Bodies, Relative, TaskFrame};
 use super::{Command, Controller, Measurement, Phase, Status};
 use crate::algo::kinematics;
@@ -25,7 +30,7 @@ use crate::state::ChaserState;
 use nalgebra::{DVector, Vector3, Vector6};
 
 /// Telemetry columns of the target-frame controllers (`diagnostics.csv`), in order.
-pub const TELEMETRY: [&str; 9] = [
+pub const TELEMETRY: [&str; 10] = [
     "gap_m",
     "z_cmd_m",
     "tangential_error_m",
@@ -35,6 +40,7 @@ pub const TELEMETRY: [&str; 9] = [
     "spin_dot_rad_m_s",
     "sigma_min",
     "reach_m",
+    "eta",
 ];
 
 /// Reach of a serial arm: the sum of the distances joint 1 -> joint 2 -> ... -> tip, which
@@ -53,27 +59,50 @@ pub fn arm_reach(model: &ChaserModel) -> f64 {
 /// A target-frame controller: approach, normal law, tracking PIDs, supervisor, resolver.
 #[derive(Debug)]
 pub struct HybridController {
-    name: &'static str,
-    p: HybridParams,
-    model: ChaserModel,
-    res: Resolver,
-    task: TaskFrame,
-    approach: Approach,
-    zc: NormalRef,
-    law: Box<dyn NormalLaw>,
-    tracking: Tracking,
-    sup: Supervisor,
-    t_start: f64,
-    measured_force: Vector3<f64>,
-    telemetry: [f64; 9],
+    pub(super) name: &'static str,
+    pub(super) p: HybridParams,
+    pub(super) model: ChaserModel,
+    pub(super) res: Resolver,
+    /// The task frame tracked now: the push point's, the hold frame while choosing, or a
+    /// transit's.
+    pub(super) task: TaskFrame,
+    pub(super) auto: bool,
+    pub(super) transit: Option<Transit>,
+    pub(super) approach: Approach,
+    pub(super) zc: NormalRef,
+    pub(super) law: Box<dyn NormalLaw>,
+    pub(super) tracking: Tracking,
+    pub(super) sup: Supervisor,
+    pub(super) t_start: f64,
+    pub(super) measured_force: Vector3<f64>,
+    pub(super) telemetry: [f64; 10],
+    /// `k_ω` and `τ_u` of the current point.
+    pub(super) k_omega: f64,
+    pub(super) tau_u_t: Vector3<f64>,
+    pub(super) faces: Vec<Face>,
+    pub(super) torque_free: Option<TorqueFree>,
+    pub(super) select: SelectParams,
+    pub(super) reach_max: f64,
+    pub(super) base: BaseControl,
+    pub(super) retreat: Option<Retreat>,
+    pub(super) bound_radius: f64,
+    /// F_ref when the current release began, N.
+    pub(super) release_f: f64,
+    /// A planar push ended with spin left: the joints are held while SELECT waits.
+    pub(super) held: bool,
+    /// Per joint (lower, upper, velocity) when the model has limits.
+    pub(super) limits: Vec<(f64, f64, f64)>,
+    pub(super) null: Option<NullSpace>,
 }
 
 impl HybridController {
     /// A controller of `kind` (hybrid, pid or impedance) for `model` (its own copy: the
-    /// controller's model of the arm) with resolved parameters.
+    /// controller's model of the arm) with resolved parameters; `world` gives the target's
+    /// shape for choosing points.
     pub fn new(
         kind: ControllerKind,
         model: &ChaserModel,
+        world: &WorldModel,
         p: HybridParams,
     ) -> Result<Self, ConfigError> {
         if model.tip.is_none() {
@@ -118,22 +147,50 @@ impl HybridController {
             }
         };
         let n = model.n();
-        let mut res = Resolver::new(model, p.planar());
+        let planar = p.planar();
+        let mut res = Resolver::new(model, planar);
         res.mu2 = if res.task_rows() == n { 0.0 } else { 1e-6 };
+        let reach_max = arm_reach(model);
         let sup = Supervisor::new(
             n,
             rule,
             p.push.finish_fraction,
             p.watchdog.clone(),
+            p.select.clone(),
             p.approach.touch_force_n,
             p.approach.sync_s,
-            arm_reach(model),
+            reach_max,
         );
+        let auto = p.task.contact == ContactChoice::Auto;
+        let axis = Vector3::from(p.task.approach_axis_e);
+        // Chosen points start from the frame at the tip (set at the first sample).
+        let task = match &p.frame {
+            Some(f) => f.clone(),
+            None => TaskFrame::for_task(Vector3::zeros(), Vector3::x(), axis, p.tip_radius, planar)
+                .ok_or_else(|| ConfigError::new("task.approach_axis_e", "is degenerate"))?,
+        };
+        let limits: Vec<_> = model
+            .joints
+            .iter()
+            .map(|j| (j.limits.lower, j.limits.upper, j.limits.velocity))
+            .collect();
+        let has_limits = limits
+            .iter()
+            .any(|l| l.0.is_finite() || l.1.is_finite() || l.2.is_finite());
+        let select = SelectParams {
+            eta_min: p.select.eta_min,
+            edge_margin: p.select.edge_margin_m.max(p.tip_radius),
+            grid: p.select.grid,
+        };
+        let base = BaseControl::new(p.base.clone(), model.total_mass, model.base.inertia);
+        let null = (n > res.task_rows()).then(|| NullSpace::new(model));
         Ok(Self {
             name,
             model: model.clone(),
             res,
-            task: p.frame.clone(),
+            task,
+            auto,
+            transit: None,
             approach: Approach::new(p.approach.clone(), 0.0),
             zc: NormalRef::default(),
             law,
@@ -141,7 +198,24 @@ impl HybridController {
             sup,
             t_start: 0.0,
             measured_force: Vector3::zeros(),
-            telemetry: [f64::NAN; 9],
+            telemetry: [f64::NAN; 10],
+            k_omega: p.k_omega,
+            tau_u_t: p.tau_u_t,
+            faces: if auto {
+                faces(&world.target.geometry)
+            } else {
+                Vec::new()
+            },
+            torque_free: TorqueFree::of(&world.target),
+            select,
+            reach_max,
+            base,
+            retreat: None,
+            bound_radius: bounding_radius(&world.target.geometry),
+            release_f: 0.0,
+            held: false,
+            limits: if has_limits { limits } else { Vec::new() },
+            null,
             p,
         })
     }
@@ -156,11 +230,12 @@ impl HybridController {
         self.sup.touchdown_time()
     }
 
-    fn push_reference(&self, t: f64, spin_dot: f64) -> f64 {
+    /// The push reference for the current point (schedule, ramp after touch-down), N.
+    pub(super) fn push_reference(&self, t: f64, spin_dot: f64) -> f64 {
         let push = &self.p.push;
         let f = match push.schedule {
             PushSchedule::Constant => push.f_max_n,
-            PushSchedule::Saturated => push.f_max_n.min(self.p.k_omega * (-spin_dot).max(0.0)),
+            PushSchedule::Saturated => push.f_max_n.min(self.k_omega * (-spin_dot).max(0.0)),
         };
         match self.sup.touchdown_time() {
             Some(t_touch) if push.ramp_s > 0.0 => f * ((t - t_touch) / push.ramp_s).clamp(0.0, 1.0),
@@ -168,56 +243,8 @@ impl HybridController {
         }
     }
 
-    /// Advances the phase machine and the references; false when the controller has stopped.
-    fn advance_phase(
-        &mut self,
-        b: &Bodies,
-        rel: &Relative,
-        lambda: f64,
-        q: &DVector<f64>,
-        t: f64,
-    ) -> bool {
-        let dt = self.p.dt;
-        let spin_dot = self.telemetry[6];
-        let spin = b.omega_t_w.norm();
-        match self.sup.phase() {
-            Phase::Approach => {
-                if !self.sup.approach_gate(spin, spin_dot, q) {
-                    return false;
-                }
-                self.zc = self.approach.step(self.sup.descend(t), dt);
-                if self.sup.touchdown(lambda, t) {
-                    self.law.begin(b, &(b.a_t_w * self.task.n_t));
-                }
-            }
-            Phase::Detumble => {
-                if !self.sup.contact_gate(spin, spin_dot, q) {
-                    return false;
-                }
-                let f_ref = self.push_reference(t, spin_dot);
-                self.telemetry[4] = f_ref;
-                let inp = NormalInput {
-                    lambda,
-                    f_ref,
-                    force_w: self.measured_force,
-                    dt,
-                };
-                self.law.step(&mut self.zc, &inp);
-                if self.law.tracks_point() {
-                    match self.sup.contact_watch(lambda, rel.z, rel.y.norm(), t, q) {
-                        Watch::Restart(gap) => self.approach.restart_at(gap),
-                        Watch::Keep => {}
-                        Watch::Stopped => return false,
-                    }
-                }
-            }
-            _ => return false,
-        }
-        self.sup.reach_gate(self.telemetry[8], q)
-    }
-
     /// The inertial tip acceleration the current phase asks for.
-    fn command(&mut self, b: &Bodies, rel: &Relative, now: f64) -> Vector6<f64> {
+    pub(super) fn command(&mut self, b: &Bodies, rel: &Relative, now: f64) -> Vector6<f64> {
         let p = &self.p;
         // Soft start: smoothstep 0 -> 1 over soft_start_s (C1, so no step in the torque rate).
         let soft_s = p.approach.soft_start_s;
@@ -273,16 +300,15 @@ impl Controller for HybridController {
             &m.target,
         );
         if !self.sup.started() {
-            self.task.align(&b.a_t_w.tr_mul(&b.a_h_w));
-            self.sup.start(m.t, b.omega_t_w.norm());
-            self.t_start = m.t;
-            self.approach = Approach::new(self.p.approach.clone(), self.task.relative(&b).z);
+            self.start(&b, m.t);
         }
         let rel = self.task.relative(&b);
         self.measured_force = m.f_tip_w;
         let n_w = b.a_t_w * self.task.n_t;
         let lambda = m.f_tip_w.dot(&n_w).max(0.0);
         let p1 = self.res.data.origin_w[1];
+        let spin_dot = b.spin_dot(&self.tau_u_t);
+        let denom = b.omega_t_w.norm() * self.tau_u_t.norm();
         self.telemetry = [
             rel.z,
             self.zc.z,
@@ -290,23 +316,31 @@ impl Controller for HybridController {
             rel.e_o_t.norm(),
             0.0,
             lambda,
-            b.spin_dot(&self.p.tau_u_t),
+            spin_dot,
             self.res.sigma_min,
             (b.p_h_w - p1).norm(),
+            if denom > 0.0 {
+                -spin_dot / denom
+            } else {
+                f64::NAN
+            },
         ];
-        if self.advance_phase(&b, &rel, lambda, &s.q, m.t) {
+        let thrusters = self.sup.phase() != Phase::Detumble;
+        self.base.command(m, thrusters, self.p.dt, cmd);
+        let going = self.advance_phase(m, &b, &rel, lambda);
+        if going && self.held {
+            let (kp, kd) = (self.p.gains.hold_kp, self.p.gains.hold_kd);
+            self.res.hold(s, self.sup.q_hold(), kp, kd, &mut cmd.tau);
+            return Status::running(self.sup.phase());
+        }
+        if going {
             let xdd = self.command(&b, &rel, m.t);
-            let (f, mo) = (m.f_tip_w, m.m_tip_w);
-            let f_h = Vector6::new(f.x, f.y, f.z, mo.x, mo.y, mo.z);
-            let ok = self.res.torques(&self.model, s, &xdd, &f_h, &mut cmd.tau);
-            self.telemetry[7] = self.res.sigma_min;
-            self.telemetry[1] = self.zc.z;
-            if self.sup.solve_gate(ok, self.res.sigma_min, &cmd.tau, &s.q) {
+            if self.solve(m, &xdd, cmd) {
+                self.telemetry[1] = self.zc.z;
                 return Status::running(self.sup.phase());
             }
         }
-        let (kp, kd) = (self.p.gains.hold_kp, self.p.gains.hold_kd);
-        self.res.hold(s, self.sup.q_hold(), kp, kd, &mut cmd.tau);
+        self.stopped(m, &b, cmd);
         Status {
             phase: self.sup.phase(),
             end: self.sup.take_end(),
@@ -363,7 +397,7 @@ pub fn build_controller(
         })),
         kind => {
             let params = HybridParams::for_world(cfg, world, period)?;
-            let c = HybridController::new(kind, &world.chaser, params.clone())?;
+            let c = HybridController::new(kind, &world.chaser, world, params.clone())?;
             BuiltController {
                 controller: Box::new(c),
                 params: Some(params),

@@ -15,8 +15,11 @@
 //! [`config`] (every setting, defined once) and [`params`] (settings resolved against a world).
 
 pub mod approach;
+pub mod base;
 pub mod config;
+mod cycle;
 pub mod hybrid;
+pub mod motion;
 pub mod normal;
 pub mod params;
 pub mod pid;
@@ -136,8 +139,14 @@ pub enum Phase {
     Approach,
     /// In contact, pushing.
     Detumble,
+    /// Choosing the next contact point, or waiting for one that brakes.
+    Select,
+    /// A push ends: the force ramps down and the tip backs out to the standoff.
+    Release,
     /// Done: push released, joints held.
     Finished,
+    /// Spin is left and no point brakes it: joints held.
+    Stalled,
     /// Stopped on a watchdog or a refusal; joints held.
     Abort,
     /// A phase of a user's controller (upper case by convention; no commas).
@@ -152,7 +161,10 @@ impl Phase {
             Phase::Hold => "HOLD",
             Phase::Approach => "APPROACH",
             Phase::Detumble => "DETUMBLE",
+            Phase::Select => "SELECT",
+            Phase::Release => "RELEASE",
             Phase::Finished => "FINISHED",
+            Phase::Stalled => "STALLED",
             Phase::Abort => "ABORT",
             Phase::Custom(s) => s,
         }

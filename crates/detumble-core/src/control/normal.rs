@@ -47,6 +47,11 @@ pub trait NormalLaw: Send + std::fmt::Debug {
     fn begin(&mut self, _b: &Bodies, _n_w: &Vector3<f64>) {}
     /// Advances the normal reference one sample.
     fn step(&mut self, r: &mut NormalRef, inp: &NormalInput);
+    /// Whether the law follows the push reference F_ref (then a release ramps F_ref down; a law
+    /// that does not is released by backing out at once).
+    fn uses_push_reference(&self) -> bool {
+        false
+    }
     /// Whether the law tracks the task's contact point (then the contact-lost and tangential
     /// watchdogs apply).
     fn tracks_point(&self) -> bool {
@@ -73,6 +78,10 @@ impl Admittance {
 }
 
 impl NormalLaw for Admittance {
+    fn uses_push_reference(&self) -> bool {
+        true
+    }
+
     fn step(&mut self, r: &mut NormalRef, inp: &NormalInput) {
         let i = self.imp.impedance;
         let z_ref = self.imp.offset_for(inp.f_ref);

@@ -7,8 +7,8 @@
 //! Owns no state of a run.
 
 use super::config::{
-    ApproachConfig, ConfigError, ControllerConfig, GainsConfig, PushConfig, PushSchedule,
-    RestitutionModel, TaskConfig, TaskMode, WatchdogConfig,
+    ApproachConfig, BaseControlConfig, ConfigError, ControllerConfig, GainsConfig, PushConfig,
+    PushSchedule, RestitutionModel, SelectConfig, TaskConfig, TaskMode, WatchdogConfig,
 };
 use super::task::TaskFrame;
 use super::tuning::{Impedance, ImpedanceDerivation};
@@ -21,8 +21,9 @@ use nalgebra::{Matrix3, Vector3};
 pub struct HybridParams {
     /// The task as configured.
     pub task: TaskConfig,
-    /// The task frame built from it (normal and tangents normalised).
-    pub frame: TaskFrame,
+    /// The task frame of a fixed contact (normal and tangents normalised); `None` when the
+    /// controller chooses the points.
+    pub frame: Option<TaskFrame>,
     /// Normal impedance and how it was obtained.
     pub impedance: ImpedanceDerivation,
     /// Inner normal loop gains (k_pn s⁻², k_dn s⁻¹) from `gains.inner_omega_rad_s`/`inner_zeta`.
@@ -31,10 +32,17 @@ pub struct HybridParams {
     pub gains: GainsConfig,
     /// Push schedule.
     pub push: PushConfig,
-    /// `k_ω` of schedule (B), N s/m (0 for schedule A).
+    /// `k_ω` of schedule (B) at the fixed point, N s/m (0 for schedule A or chosen points).
     pub k_omega: f64,
-    /// Torque on the target per newton of push at the task's point, target frame, m.
+    /// Torque on the target per newton of push at the fixed point, target frame, m (zero for
+    /// chosen points).
     pub tau_u_t: Vector3<f64>,
+    /// Contact re-selection.
+    pub select: SelectConfig,
+    /// Base control.
+    pub base: BaseControlConfig,
+    /// Tip sphere radius, m.
+    pub tip_radius: f64,
     /// Approach.
     pub approach: ApproachConfig,
     /// Watchdogs.
@@ -87,15 +95,19 @@ impl HybridParams {
                 ),
             ));
         }
-        let normal = Vector3::from(task.normal_t).normalize();
-        let frame = TaskFrame::for_task(
-            Vector3::from(task.contact_point_t_m),
-            normal,
-            Vector3::from(task.approach_axis_e),
-            world.tip_radius,
-            planar,
-        )
-        .ok_or_else(|| ConfigError::new("task.normal_t", "cannot build a task frame"))?;
+        let frame = match task.point_and_normal() {
+            Some((p, n)) => Some(
+                TaskFrame::for_task(
+                    Vector3::from(p),
+                    Vector3::from(n).normalize(),
+                    Vector3::from(task.approach_axis_e),
+                    world.tip_radius,
+                    planar,
+                )
+                .ok_or_else(|| ConfigError::new("task.normal_t", "cannot build a task frame"))?,
+            ),
+            None => None,
+        };
         let (k_world, c_world) = match world.law {
             ContactLaw::KelvinVoigt { stiffness, damping } => (stiffness, damping),
             ContactLaw::HuntCrossley { stiffness, .. } => (stiffness, 0.0),
@@ -128,13 +140,10 @@ impl HybridParams {
             .inertia
             .try_inverse()
             .ok_or_else(|| ConfigError::new("task", "the target inertia is not invertible"))?;
-        let tau_u_t = frame.torque_per_newton_t();
-        let k_omega = match cfg.push.schedule {
-            PushSchedule::Saturated => {
-                1.0 / (cfg.push.t_d_s * tau_u_t.dot(&(target_inertia_inv_t * tau_u_t)))
-            }
-            PushSchedule::Constant => 0.0,
-        };
+        let tau_u_t = frame
+            .as_ref()
+            .map_or(Vector3::zeros(), |f| f.torque_per_newton_t());
+        let k_omega = k_omega(&cfg.push, &target_inertia_inv_t, &tau_u_t);
         let (w, z) = (cfg.gains.inner_omega_rad_s, cfg.gains.inner_zeta);
         Ok(Self {
             task,
@@ -147,6 +156,9 @@ impl HybridParams {
             tau_u_t,
             approach: cfg.approach.clone(),
             watchdog: cfg.watchdog.clone(),
+            select: cfg.select.clone(),
+            base: cfg.base.clone(),
+            tip_radius: world.tip_radius,
             target_mass: target.mass,
             target_inertia_t: target.inertia,
             target_inertia_inv_t,
@@ -154,8 +166,24 @@ impl HybridParams {
         })
     }
 
+    /// `k_ω` of schedule (B) for a point with torque per newton `tau_u_t`.
+    pub fn k_omega_for(&self, tau_u_t: &Vector3<f64>) -> f64 {
+        k_omega(&self.push, &self.target_inertia_inv_t, tau_u_t)
+    }
+
     /// Whether the task is planar.
     pub fn planar(&self) -> bool {
         self.task.mode == TaskMode::Planar
+    }
+}
+
+/// `k_ω = 1 / (T_d τ_uᵀ I_t⁻¹ τ_u)` of schedule (B) (method.md 4.7), 0 for schedule A or a
+/// point that exerts no torque.
+fn k_omega(push: &PushConfig, i_inv_t: &Matrix3<f64>, tau_u_t: &Vector3<f64>) -> f64 {
+    match push.schedule {
+        PushSchedule::Saturated if tau_u_t.norm() > 0.0 => {
+            1.0 / (push.t_d_s * tau_u_t.dot(&(i_inv_t * tau_u_t)))
+        }
+        _ => 0.0,
     }
 }

@@ -43,6 +43,9 @@ pub struct Resolver {
     pub mu2: f64,
     /// Null-space joint damping, s⁻¹ (used when n > task rows).
     pub null_damping: f64,
+    /// Null-space joint acceleration added to the damping (an objective's gradient, e.g. away
+    /// from joint limits and singularities), s⁻²·rad; used when n > task rows.
+    pub null_bias: DVector<f64>,
     qdd: DVector<f64>,
     qdd0: DVector<f64>,
     /// Tip twist `[v_h; ω_h]` of the measured state, inertial.
@@ -68,6 +71,7 @@ impl Resolver {
             m,
             mu2: if m == n { 0.0 } else { 1e-6 },
             null_damping: 5.0,
+            null_bias: DVector::zeros(n),
             qdd: DVector::zeros(n),
             qdd0: DVector::zeros(n),
             tip_twist_w: Vector6::zeros(),
@@ -117,16 +121,22 @@ impl Resolver {
     }
 
     /// Torques realising the inertial tip acceleration `xdd_cmd` (`[a_h; ω̇_h]`) under the
-    /// measured tip wrench `f_h_w` (`[force; moment about the tip]`). Call after
-    /// [`Resolver::evaluate`]. Returns `false` if the task Gram matrix is singular.
+    /// measured tip wrench `f_h_w` (`[force; moment about the tip]`) and the base wrench the
+    /// controller itself commands, `f_b_w` (`[F_0; N_0]` at the base CoM, inertial; zero for a
+    /// free-floating base): method.md 1.4, `τ = H* q̈ + c* - J*ᵀ F_h + H_bmᵀ H_b⁻¹ F_b`. Call
+    /// after [`Resolver::evaluate`]. Returns `false` if the task Gram matrix is singular.
     pub fn torques(
         &mut self,
         model: &ChaserModel,
         s: &ChaserState,
         xdd_cmd: &Vector6<f64>,
         f_h_w: &Vector6<f64>,
+        f_b_w: &Vector6<f64>,
         tau: &mut DVector<f64>,
     ) -> bool {
+        // A free-floating base (the paper's case) skips the base terms entirely, so its
+        // numbers do not depend on adding zeros.
+        let base = f_b_w.iter().any(|x| *x != 0.0);
         let n = model.n();
         let d = &self.data;
         // b* = J̇u + J_b H_b⁻¹ (J_bᵀ F_h - c_b).
@@ -134,6 +144,9 @@ impl Resolver {
         let mom = Vector3::new(f_h_w[3], f_h_w[4], f_h_w[5]);
         let m_b = mom + (d.tip_pos_w - d.com_w[0]).cross(&f);
         let mut rhs = Vector6::new(f.x, f.y, f.z, m_b.x, m_b.y, m_b.z);
+        if base {
+            rhs += f_b_w;
+        }
         for r in 0..6 {
             rhs[r] -= d.bias[r];
         }
@@ -183,7 +196,7 @@ impl Resolver {
         if n > m {
             // q̈ += (E - J#J) q̈₀ with q̈₀ = -k q̇: damps the self-motion only.
             for k in 0..n {
-                self.qdd0[k] = -self.null_damping * s.qd[k];
+                self.qdd0[k] = -self.null_damping * s.qd[k] + self.null_bias[k];
             }
             let mut jq = Vector6::zeros();
             for a in 0..m {
@@ -210,6 +223,12 @@ impl Resolver {
             }
             for r in 0..6 {
                 acc -= d.j_star[(r, i)] * f_h_w[r];
+            }
+            if base {
+                // H_bmᵀ H_b⁻¹ F_b = (H_b⁻¹ H_bm)ᵀ F_b (H_b is symmetric).
+                for r in 0..6 {
+                    acc += d.hb_inv_hbm[(r, i)] * f_b_w[r];
+                }
             }
             tau[i] = acc;
         }

@@ -1,17 +1,19 @@
-//! The phase machine and watchdogs of the target-frame controllers (method.md 4.9):
-//! APPROACH -> DETUMBLE -> FINISHED, or ABORT with a reason (a refusal of a point that would
-//! spin the target up, tangential error, reach, a near-singular J*, a torque over its limit),
-//! and back to APPROACH when the contact is lost. After FINISHED or ABORT the joints are held
-//! where they were.
+//! The phase machine and watchdogs of the target-frame controllers (method.md 4.9,
+//! method-3d.md §3): the push cycle SELECT -> APPROACH -> DETUMBLE (the push) -> RELEASE ->
+//! SELECT ..., ending FINISHED (the spin is below `finish_fraction` of the initial spin),
+//! STALLED (spin is left and no point reaches `eta_min` for `max_wait_s`) or ABORT with a
+//! reason (a refusal of a point that would spin the target up, tangential error, reach, a
+//! near-singular J*, a torque or joint over its limit). A contact lost during a push goes back
+//! to APPROACH.
 //!
-//! Owns the phase, the event times and the held joint angles; reads the watchdog thresholds.
-//! Knows nothing of how the commands are made.
+//! Owns the phase, the event times and the held joint angles; reads the thresholds. Knows
+//! nothing of how commands are made.
 
-use super::config::WatchdogConfig;
+use super::config::{SelectConfig, WatchdogConfig};
 use super::{End, Phase};
 use nalgebra::DVector;
 
-/// When the push is over (DETUMBLE -> FINISHED).
+/// When a push is over.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FinishRule {
     /// On the sign change `ω_t·τ_u ≥ 0` (push schedule A; the stiff baseline).
@@ -55,6 +57,20 @@ pub enum AbortReason {
         /// Torque asked for.
         torque: f64,
     },
+    /// A joint beyond its position limit.
+    JointPosition {
+        /// Joint index (1-based).
+        joint: usize,
+        /// Its position, rad or m.
+        q: f64,
+    },
+    /// A joint beyond its velocity limit.
+    JointVelocity {
+        /// Joint index (1-based).
+        joint: usize,
+        /// Its rate.
+        qd: f64,
+    },
 }
 
 impl std::fmt::Display for AbortReason {
@@ -83,6 +99,12 @@ impl std::fmt::Display for AbortReason {
             AbortReason::TorqueSaturation { joint, torque } => {
                 write!(f, "joint {joint} torque {torque:.1} over its limit")
             }
+            AbortReason::JointPosition { joint, q } => {
+                write!(f, "joint {joint} at {q:.4} beyond its position limit")
+            }
+            AbortReason::JointVelocity { joint, qd } => {
+                write!(f, "joint {joint} rate {qd:.4} beyond its velocity limit")
+            }
         }
     }
 }
@@ -98,6 +120,17 @@ pub enum Watch {
     Stopped,
 }
 
+/// What ended a push.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PushEnd {
+    /// The push goes on.
+    Going,
+    /// The job is done: FINISHED.
+    Finished,
+    /// Spin is left: RELEASE.
+    Release,
+}
+
 /// The phase machine.
 #[derive(Debug, Clone)]
 pub struct Supervisor {
@@ -105,6 +138,7 @@ pub struct Supervisor {
     rule: FinishRule,
     finish_fraction: f64,
     wd: WatchdogConfig,
+    sel: SelectConfig,
     touch_force: f64,
     sync_s: f64,
     /// |p_h - p_1| limit, m.
@@ -113,9 +147,15 @@ pub struct Supervisor {
     t_phase: f64,
     touched: bool,
     t_touch: f64,
+    /// Descend at once (after a contact lost mid-push).
+    resume: bool,
     omega0: f64,
     lost_since: Option<f64>,
+    eta_low_since: Option<f64>,
+    pushes: usize,
     q_hold: DVector<f64>,
+    /// The joints are already held (see [`Supervisor::hold_at`]): a stop keeps that hold.
+    holding: bool,
     abort: Option<AbortReason>,
     /// The end to report on this sample.
     pending: Option<End>,
@@ -124,11 +164,13 @@ pub struct Supervisor {
 impl Supervisor {
     /// A supervisor for an arm of `n` joints whose reach is `reach_max` m; the job is done
     /// below `finish_fraction` of the initial spin.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         n: usize,
         rule: FinishRule,
         finish_fraction: f64,
         wd: WatchdogConfig,
+        sel: SelectConfig,
         touch_force: f64,
         sync_s: f64,
         reach_max: f64,
@@ -139,15 +181,20 @@ impl Supervisor {
             finish_fraction,
             reach_limit: wd.reach_fraction * reach_max,
             wd,
+            sel,
             touch_force,
             sync_s,
             started: false,
             t_phase: 0.0,
             touched: false,
             t_touch: 0.0,
+            resume: false,
             omega0: 0.0,
             lost_since: None,
+            eta_low_since: None,
+            pushes: 0,
             q_hold: DVector::zeros(n),
+            holding: false,
             abort: None,
             pending: None,
         }
@@ -158,21 +205,35 @@ impl Supervisor {
         self.phase
     }
 
+    /// Whether the controller has stopped (FINISHED, STALLED or ABORT).
+    pub fn stopped(&self) -> bool {
+        matches!(self.phase, Phase::Finished | Phase::Stalled | Phase::Abort)
+    }
+
     /// Whether [`Supervisor::start`] was called.
     pub fn started(&self) -> bool {
         self.started
     }
 
-    /// The first sample: time `t` and the initial spin |ω_0|.
-    pub fn start(&mut self, t: f64, omega0: f64) {
+    /// The first sample at time `t` with initial spin |ω_0|; `select` starts in SELECT (the
+    /// controller chooses the first point) instead of APPROACH.
+    pub fn start(&mut self, t: f64, omega0: f64, select: bool) {
         self.started = true;
         self.t_phase = t;
         self.omega0 = omega0;
+        if select {
+            self.phase = Phase::Select;
+        }
     }
 
     /// Time of the first touch-down, if any.
     pub fn touchdown_time(&self) -> Option<f64> {
         self.touched.then_some(self.t_touch)
+    }
+
+    /// Pushes started so far.
+    pub fn pushes(&self) -> usize {
+        self.pushes
     }
 
     /// Why the controller aborted, if it did.
@@ -190,33 +251,80 @@ impl Supervisor {
         self.pending.take()
     }
 
-    fn stop(&mut self, phase: Phase, q: &DVector<f64>, reason: Option<AbortReason>) -> bool {
+    /// The spin at or below which the job is done, rad/s.
+    pub fn finish_spin(&self) -> f64 {
+        self.finish_fraction * self.omega0
+    }
+
+    fn stop(
+        &mut self,
+        phase: Phase,
+        q: &DVector<f64>,
+        end: End,
+        reason: Option<AbortReason>,
+    ) -> bool {
         self.phase = phase;
         self.abort = reason;
-        self.q_hold.copy_from(q);
-        self.pending = Some(match reason {
-            Some(r) => End::Aborted(r.to_string()),
-            None => End::Finished,
-        });
+        if !self.holding {
+            self.q_hold.copy_from(q);
+        }
+        self.pending = Some(end);
         false
     }
 
-    /// APPROACH checks: refuses a point that would spin the target up (before the first
-    /// touch-down), finishes if the spin is already gone or the sign changed after a contact.
-    /// Returns false when the controller stopped.
-    pub fn approach_gate(&mut self, spin: f64, spin_dot: f64, q: &DVector<f64>) -> bool {
-        if !self.touched && spin > 0.0 && spin_dot >= 0.0 {
-            return self.stop(Phase::Abort, q, Some(AbortReason::WrongSide { spin_dot }));
+    fn abort(&mut self, q: &DVector<f64>, reason: AbortReason) -> bool {
+        self.stop(
+            Phase::Abort,
+            q,
+            End::Aborted(reason.to_string()),
+            Some(reason),
+        )
+    }
+
+    /// FINISHED (returns false).
+    pub fn finish(&mut self, q: &DVector<f64>) -> bool {
+        self.stop(Phase::Finished, q, End::Finished, None)
+    }
+
+    /// STALLED with the spin left (returns false).
+    pub fn stall(&mut self, q: &DVector<f64>, spin: f64, why: &str) -> bool {
+        let ratio = if self.omega0 > 0.0 {
+            spin / self.omega0
+        } else {
+            0.0
+        };
+        let msg = format!("{why}; {ratio:.3} of the initial spin is left");
+        self.stop(Phase::Stalled, q, End::Stalled(msg), None)
+    }
+
+    /// APPROACH checks: refuses a point that would spin the target up (a fixed point, before
+    /// the first touch-down: `refuse`), finishes if the spin is gone, and goes back to SELECT if
+    /// the point stopped braking after a contact. Returns false when the approach is over.
+    pub fn approach_gate(
+        &mut self,
+        spin: f64,
+        spin_dot: f64,
+        refuse: bool,
+        t: f64,
+        q: &DVector<f64>,
+    ) -> bool {
+        if refuse && !self.touched && spin > 0.0 && spin_dot >= 0.0 {
+            return self.abort(q, AbortReason::WrongSide { spin_dot });
         }
-        if spin <= self.finish_fraction * self.omega0 || (self.touched && spin_dot >= 0.0) {
-            return self.stop(Phase::Finished, q, None);
+        if spin <= self.finish_spin() {
+            return self.finish(q);
+        }
+        if self.touched && spin_dot >= 0.0 {
+            self.select(t);
+            return false;
         }
         true
     }
 
-    /// Whether the approach descends now (after the synchronisation time, or after a contact).
+    /// Whether the approach descends now (after the synchronisation time, or at once after a
+    /// contact lost mid-push).
     pub fn descend(&self, t: f64) -> bool {
-        self.touched || t - self.t_phase >= self.sync_s
+        self.resume || t - self.t_phase >= self.sync_s
     }
 
     /// APPROACH -> DETUMBLE once the measured push exceeds the touch-down threshold. Returns
@@ -230,21 +338,55 @@ impl Supervisor {
             self.touched = true;
             self.t_touch = t;
         }
+        if !self.resume {
+            self.pushes += 1;
+        }
+        self.resume = false;
         self.lost_since = None;
+        self.eta_low_since = None;
         true
     }
 
-    /// DETUMBLE -> FINISHED by the finish rule. Returns false when the controller stopped.
-    pub fn contact_gate(&mut self, spin: f64, spin_dot: f64, q: &DVector<f64>) -> bool {
-        let done = match self.rule {
+    /// DETUMBLE: does the push go on? Ends by the finish rule, or when the braking efficiency
+    /// `eta` has stayed below `eta_min` for `hold_s`; then FINISHED if the spin is gone, else
+    /// RELEASE.
+    pub fn contact_gate(
+        &mut self,
+        spin: f64,
+        spin_dot: f64,
+        eta: f64,
+        t: f64,
+        q: &DVector<f64>,
+    ) -> PushEnd {
+        let by_rule = match self.rule {
             FinishRule::SignChange => spin_dot >= 0.0,
-            FinishRule::SpinBelow => spin < self.finish_fraction * self.omega0 || spin_dot >= 0.0,
+            FinishRule::SpinBelow => spin < self.finish_spin() || spin_dot >= 0.0,
             FinishRule::Never => false,
         };
-        if done {
-            return self.stop(Phase::Finished, q, None);
+        let by_eta = self.rule != FinishRule::Never && {
+            if eta < self.sel.eta_min {
+                let since = *self.eta_low_since.get_or_insert(t);
+                t - since >= self.sel.hold_s
+            } else {
+                self.eta_low_since = None;
+                false
+            }
+        };
+        if !(by_rule || by_eta) {
+            return PushEnd::Going;
         }
-        true
+        let done = match self.rule {
+            FinishRule::SpinBelow => spin < self.finish_spin(),
+            _ => spin <= self.finish_spin(),
+        };
+        if done {
+            self.finish(q);
+            PushEnd::Finished
+        } else {
+            self.phase = Phase::Release;
+            self.t_phase = t;
+            PushEnd::Release
+        }
     }
 
     /// DETUMBLE watchdogs of a law that tracks the point: a contact lost for longer than
@@ -263,20 +405,59 @@ impl Supervisor {
             let since = *self.lost_since.get_or_insert(t);
             if t - since > self.wd.lost_time_s {
                 self.phase = Phase::Approach;
+                self.resume = true;
                 restart = Watch::Restart(gap);
             }
         } else {
             self.lost_since = None;
         }
         if tangential > self.wd.max_tangential_m {
-            self.stop(
-                Phase::Abort,
-                q,
-                Some(AbortReason::TangentialError { error: tangential }),
-            );
+            self.abort(q, AbortReason::TangentialError { error: tangential });
             return Watch::Stopped;
         }
         restart
+    }
+
+    /// Time spent in the current phase (RELEASE, SELECT), s.
+    pub fn in_phase(&self, t: f64) -> f64 {
+        t - self.t_phase
+    }
+
+    /// Keeps the joints at `q` (a planar push that ends with spin left waits with the joints
+    /// held, as the planar method stops).
+    pub fn hold_at(&mut self, q: &DVector<f64>) {
+        self.q_hold.copy_from(q);
+        self.holding = true;
+    }
+
+    /// RELEASE or APPROACH -> SELECT.
+    pub fn select(&mut self, t: f64) {
+        self.phase = Phase::Select;
+        self.t_phase = t;
+    }
+
+    /// SELECT -> APPROACH (a point was chosen; the transit and synchronisation start now).
+    pub fn approach(&mut self, t: f64) {
+        self.phase = Phase::Approach;
+        self.t_phase = t;
+        self.resume = false;
+        self.holding = false;
+    }
+
+    /// SELECT checks: FINISHED if the spin is gone, STALLED after `max_wait_s` without a
+    /// point. Returns false when the controller stopped.
+    pub fn select_gate(&mut self, spin: f64, t: f64, q: &DVector<f64>) -> bool {
+        if spin <= self.finish_spin() {
+            return self.finish(q);
+        }
+        if t - self.t_phase > self.sel.max_wait_s {
+            let why = format!(
+                "no reachable point brakes the spin with efficiency eta >= {} for {} s",
+                self.sel.eta_min, self.sel.max_wait_s
+            );
+            return self.stall(q, spin, &why);
+        }
+        true
     }
 
     /// Reach watchdog. Returns false when the controller stopped.
@@ -286,7 +467,38 @@ impl Supervisor {
                 distance: reach,
                 limit: self.reach_limit,
             };
-            return self.stop(Phase::Abort, q, Some(reason));
+            return self.abort(q, reason);
+        }
+        true
+    }
+
+    /// Joint position and velocity watchdogs against each joint's `(lower, upper, velocity)`.
+    /// Returns false when the controller stopped.
+    pub fn joint_gate(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        limits: &[(f64, f64, f64)],
+    ) -> bool {
+        for (j, &(lo, hi, v)) in limits.iter().enumerate() {
+            if q[j] < lo || q[j] > hi {
+                return self.abort(
+                    q,
+                    AbortReason::JointPosition {
+                        joint: j + 1,
+                        q: q[j],
+                    },
+                );
+            }
+            if qd[j].abs() > v {
+                return self.abort(
+                    q,
+                    AbortReason::JointVelocity {
+                        joint: j + 1,
+                        qd: qd[j],
+                    },
+                );
+            }
         }
         true
     }
@@ -301,7 +513,7 @@ impl Supervisor {
         q: &DVector<f64>,
     ) -> bool {
         if !solved || sigma_min < self.wd.sigma_min {
-            return self.stop(Phase::Abort, q, Some(AbortReason::Singular { sigma_min }));
+            return self.abort(q, AbortReason::Singular { sigma_min });
         }
         if let Some((j, t)) = tau
             .iter()
@@ -312,7 +524,7 @@ impl Supervisor {
                 joint: j + 1,
                 torque: *t,
             };
-            return self.stop(Phase::Abort, q, Some(reason));
+            return self.abort(q, reason);
         }
         true
     }
@@ -323,8 +535,17 @@ mod tests {
     use super::*;
 
     fn sup(rule: FinishRule) -> Supervisor {
-        let mut s = Supervisor::new(3, rule, 0.005, WatchdogConfig::default(), 0.05, 1.0, 2.5);
-        s.start(0.0, 0.1);
+        let mut s = Supervisor::new(
+            3,
+            rule,
+            0.005,
+            WatchdogConfig::default(),
+            SelectConfig::default(),
+            0.05,
+            1.0,
+            2.5,
+        );
+        s.start(0.0, 0.1, false);
         s
     }
 
@@ -335,7 +556,7 @@ mod tests {
     #[test]
     fn refuses_a_point_that_spins_the_target_up() {
         let mut s = sup(FinishRule::SpinBelow);
-        assert!(!s.approach_gate(0.1, 1e-3, &q()));
+        assert!(!s.approach_gate(0.1, 1e-3, true, 0.0, &q()));
         assert_eq!(s.phase(), Phase::Abort);
         assert!(matches!(
             s.abort_reason(),
@@ -349,7 +570,7 @@ mod tests {
     #[test]
     fn phases_follow_touchdown_finish_and_lost_contact() {
         let mut s = sup(FinishRule::SpinBelow);
-        assert!(s.approach_gate(0.1, -0.03, &q()));
+        assert!(s.approach_gate(0.1, -0.03, true, 0.0, &q()));
         assert!(!s.descend(0.5) && s.descend(1.0));
         assert!(!s.touchdown(0.04, 1.2));
         assert!(s.touchdown(0.06, 1.3));
@@ -357,20 +578,22 @@ mod tests {
             (s.phase(), s.touchdown_time()),
             (Phase::Detumble, Some(1.3))
         );
-        assert!(s.contact_gate(0.05, -0.01, &q()));
-        // λ = 0 with a gap: back to APPROACH only after lost_time_s.
+        assert_eq!(s.contact_gate(0.05, -0.01, 1.0, 1.4, &q()), PushEnd::Going);
+        // λ = 0 with a gap: back to APPROACH only after lost_time_s, then descend at once.
         assert_eq!(s.contact_watch(0.0, 0.01, 0.0, 2.0, &q()), Watch::Keep);
         assert_eq!(
             s.contact_watch(0.0, 0.01, 0.0, 2.3, &q()),
             Watch::Restart(0.01)
         );
         assert_eq!(s.phase(), Phase::Approach);
+        assert!(s.descend(2.3));
         assert!(s.touchdown(1.0, 2.4));
         assert_eq!(
             s.touchdown_time(),
             Some(1.3),
             "the first touch-down is kept"
         );
+        assert_eq!(s.pushes(), 1, "a resumed contact is the same push");
         assert_eq!(s.contact_watch(1.0, 0.0, 0.03, 2.5, &q()), Watch::Stopped);
         assert!(matches!(
             s.abort_reason(),
@@ -379,15 +602,46 @@ mod tests {
     }
 
     #[test]
-    fn finish_rules_and_solve_watchdogs() {
+    fn a_push_ends_finished_or_released_and_a_wait_ends_stalled() {
+        // Schedule B: the spin below the threshold finishes.
         let mut b = sup(FinishRule::SpinBelow);
-        assert!(!b.contact_gate(0.0004, -0.001, &q()));
+        b.touchdown(1.0, 0.0);
+        assert_eq!(
+            b.contact_gate(0.0004, -0.001, 1.0, 1.0, &q()),
+            PushEnd::Finished
+        );
         assert_eq!(b.take_end(), Some(End::Finished));
+        // Sign change with spin left: RELEASE, then SELECT, then STALLED after max_wait_s.
         let mut a = sup(FinishRule::SignChange);
-        assert!(a.contact_gate(0.0004, -0.001, &q()));
-        assert!(!a.contact_gate(0.0004, 0.0, &q()));
+        a.touchdown(1.0, 0.0);
+        assert_eq!(a.contact_gate(0.05, -0.001, 1.0, 1.0, &q()), PushEnd::Going);
+        assert_eq!(a.contact_gate(0.05, 0.0, -1.0, 1.1, &q()), PushEnd::Release);
+        assert_eq!(a.phase(), Phase::Release);
+        a.select(1.6);
+        assert!(a.select_gate(0.05, 5.0, &q()));
+        assert!(!a.select_gate(0.05, 6.7, &q()));
+        assert_eq!(a.phase(), Phase::Stalled);
+        assert!(
+            matches!(a.take_end(), Some(End::Stalled(r)) if r.contains("0.500 of the initial spin"))
+        );
+        // Low efficiency for hold_s ends a push too.
+        let mut e = sup(FinishRule::SpinBelow);
+        e.touchdown(1.0, 0.0);
+        assert_eq!(e.contact_gate(0.05, -1e-4, 0.1, 1.0, &q()), PushEnd::Going);
+        assert_eq!(
+            e.contact_gate(0.05, -1e-4, 0.1, 1.25, &q()),
+            PushEnd::Release
+        );
         let mut never = sup(FinishRule::Never);
-        assert!(never.contact_gate(0.0, 1.0, &q()));
+        never.touchdown(1.0, 0.0);
+        assert_eq!(
+            never.contact_gate(0.0, 1.0, -1.0, 9.0, &q()),
+            PushEnd::Going
+        );
+    }
+
+    #[test]
+    fn solve_and_joint_watchdogs() {
         let mut s = sup(FinishRule::SignChange);
         assert!(s.solve_gate(true, 0.3, &q(), &q()));
         assert!(!s.solve_gate(true, 1e-4, &q(), &q()));
@@ -400,5 +654,20 @@ mod tests {
         ));
         let mut s = sup(FinishRule::SignChange);
         assert!(!s.reach_gate(2.4, &q()));
+        let inf = f64::INFINITY;
+        let lim = [(-1.0, 1.0, inf), (-inf, 0.15, inf), (-inf, inf, inf)];
+        let mut s = sup(FinishRule::SignChange);
+        assert!(!s.joint_gate(&q(), &q(), &lim));
+        assert!(matches!(
+            s.abort_reason(),
+            Some(AbortReason::JointPosition { joint: 2, .. })
+        ));
+        let mut s = sup(FinishRule::SignChange);
+        let lim = [(-inf, inf, 0.15); 3];
+        assert!(!s.joint_gate(&q(), &q(), &lim));
+        assert!(matches!(
+            s.abort_reason(),
+            Some(AbortReason::JointVelocity { joint: 2, .. })
+        ));
     }
 }

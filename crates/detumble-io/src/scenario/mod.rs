@@ -101,13 +101,14 @@ impl Scenario {
         .map_err(|e| controller_error(&self.file, e))
     }
 
-    /// The task frame of the scenario's `[controller.task]` (to measure tracking errors of any
-    /// controller against the same point).
+    /// The task frame of the scenario's `[controller.task]` at a fixed point (to measure
+    /// tracking errors of any controller against the same point); `None` without one.
     pub fn task_frame(&self) -> Option<TaskFrame> {
         let t = self.controller.task.as_ref()?;
+        let (p, n) = t.point_and_normal()?;
         TaskFrame::for_task(
-            Vector3::from(t.contact_point_t_m),
-            Vector3::from(t.normal_t).normalize(),
+            Vector3::from(p),
+            Vector3::from(n).normalize(),
             Vector3::from(t.approach_axis_e),
             self.model.tip_radius,
             t.mode == TaskMode::Planar,

@@ -90,8 +90,13 @@ pub fn check(sc: &Scenario) -> Result<Vec<String>, LoadError> {
         warnings.push(m.describe(&sc.model.law, st.dt));
     }
     apart_at_start(sc)?;
-    if let Some(t) = &sc.controller.task {
-        on_a_face(sc, t.contact_point_t_m.into(), t.normal_t.into())?;
+    if let Some((p, n)) = sc
+        .controller
+        .task
+        .as_ref()
+        .and_then(|t| t.point_and_normal())
+    {
+        on_a_face(sc, p.into(), n.into())?;
     }
     Ok(warnings)
 }

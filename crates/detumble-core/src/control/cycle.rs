@@ -1,0 +1,378 @@
+//! The push cycle of the target-frame controllers (method-3d.md §3): what each phase does with
+//! the references (SELECT: hold at the standoff and choose the next point; APPROACH: transit
+//! to it, synchronise, descend; DETUMBLE: the normal law with the push schedule; RELEASE: ramp
+//! the push down, back out), the choice of a point ([`super::select`] at the target's
+//! predicted attitude, within the arm's reach), the solve with the null-space objective of a
+//! redundant arm ([`NullSpace`]: away from joint limits and from singularities of J*), and
+//! what the arm does once stopped (planar: hold the joints; spatial: retreat, then hold).
+//!
+//! Owns the sequencing; the parts (approach, laws, supervisor, resolver) own their state.
+
+use super::hybrid::HybridController;
+use super::motion::{Retreat, Transit, attitude_for};
+use super::normal::NormalInput;
+use super::select::{TargetMotion, select};
+use super::supervisor::{PushEnd, Watch};
+use super::task::{Bodies, Relative, TaskFrame};
+use super::{Command, Measurement, Phase};
+use crate::algo::{crba, generalized, kinematics};
+use crate::data::ChaserData;
+use crate::model::ChaserModel;
+use crate::state::ChaserState;
+use nalgebra::{DVector, Matrix6, Vector3, Vector6};
+
+/// Null-space objective of a redundant arm: joint accelerations along the gradient of a
+/// joint-limit potential (toward each joint's mid-range) and of σ_min(J*) (away from
+/// singularities), the latter by central differences every [`NullSpace::EVERY`] samples (seven
+/// extra evaluations of J* each time, so its cost per sample stays small).
+#[derive(Debug, Clone)]
+pub struct NullSpace {
+    data: ChaserData,
+    state: ChaserState,
+    grad: DVector<f64>,
+    count: usize,
+}
+
+impl NullSpace {
+    /// Samples between two gradients of σ_min.
+    pub const EVERY: usize = 20;
+    /// Gain of the joint-limit term, s⁻² (rad/s² at a limit, per unit of half range).
+    pub const K_LIMITS: f64 = 2.0;
+    /// Gain of the σ_min term, s⁻² per unit of ∂σ/∂q.
+    pub const K_SIGMA: f64 = 4.0;
+
+    pub(super) fn new(model: &ChaserModel) -> Self {
+        Self {
+            data: ChaserData::new(model),
+            state: ChaserState::zeros(model),
+            grad: DVector::zeros(model.n()),
+            count: 0,
+        }
+    }
+
+    fn sigma(&mut self, model: &ChaserModel) -> f64 {
+        let (d, s) = (&mut self.data, &self.state);
+        kinematics::forward_kinematics(model, d, s);
+        crba::crba_for_solve(model, d);
+        crate::algo::jacobian::tip_jacobian(model, d);
+        generalized::hb_inv_hbm(model, d);
+        generalized::j_star(model, d);
+        let j = &d.j_star;
+        let g: Matrix6<f64> =
+            Matrix6::from_fn(|a, b| (0..model.n()).map(|k| j[(a, k)] * j[(b, k)]).sum::<f64>());
+        let lambda: f64 = g.symmetric_eigenvalues().min();
+        lambda.max(0.0).sqrt()
+    }
+
+    /// Writes the objective's joint accelerations for state `s` into `out`.
+    pub(super) fn bias(
+        &mut self,
+        model: &ChaserModel,
+        s: &ChaserState,
+        limits: &[(f64, f64, f64)],
+        out: &mut DVector<f64>,
+    ) {
+        let n = model.n();
+        if self.count % Self::EVERY == 0 {
+            self.state.clone_from(s);
+            let h = 1e-4;
+            for j in 0..n {
+                self.state.q[j] = s.q[j] + h;
+                let up = self.sigma(model);
+                self.state.q[j] = s.q[j] - h;
+                let down = self.sigma(model);
+                self.state.q[j] = s.q[j];
+                self.grad[j] = (up - down) / (2.0 * h);
+            }
+        }
+        self.count += 1;
+        for j in 0..n {
+            let mut a = Self::K_SIGMA * self.grad[j];
+            if let Some(&(lo, hi, _)) = limits.get(j) {
+                if lo.is_finite() && hi.is_finite() && hi > lo {
+                    let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+                    a += Self::K_LIMITS * (mid - s.q[j]) / half;
+                }
+            }
+            out[j] = a;
+        }
+    }
+}
+
+impl HybridController {
+    /// The first sample: the supervisor's clock and, for chosen points, the hold frame at the
+    /// tip (a fixed point's frame keeps the tip's roll about its axis).
+    pub(super) fn start(&mut self, b: &Bodies, t: f64) {
+        self.sup.start(t, b.omega_t_w.norm(), self.auto);
+        self.t_start = t;
+        if self.auto {
+            let axis = Vector3::from(self.p.task.approach_axis_e);
+            let (standoff, r) = (self.p.approach.standoff_m, self.p.tip_radius);
+            if let Some(f) = TaskFrame::at_tip(b, &axis, standoff, r, self.p.planar()) {
+                self.task = f;
+            }
+        } else {
+            self.task.align(&b.a_t_w.tr_mul(&b.a_h_w));
+        }
+        self.approach =
+            super::approach::Approach::new(self.p.approach.clone(), self.task.relative(b).z);
+    }
+
+    /// Advances the phase machine and the references; false when the controller has stopped.
+    pub(super) fn advance_phase(
+        &mut self,
+        m: &Measurement,
+        b: &Bodies,
+        rel: &Relative,
+        lambda: f64,
+    ) -> bool {
+        let (t, dt, q) = (m.t, self.p.dt, &m.chaser.q);
+        let spin_dot = self.telemetry[6];
+        let eta = self.telemetry[9];
+        let spin = b.omega_t_w.norm();
+        match self.sup.phase() {
+            Phase::Select => {
+                if !self.sup.select_gate(spin, t, q) {
+                    return false;
+                }
+                self.zc = self.approach.step(false, dt);
+                self.choose(m, b);
+            }
+            Phase::Approach => {
+                if !self.sup.approach_gate(spin, spin_dot, !self.auto, t, q) {
+                    if self.sup.stopped() {
+                        return false;
+                    }
+                    // The point stopped braking after a contact: hold and choose again.
+                    self.zc = self.approach.step(false, dt);
+                    return self.gates(m);
+                }
+                if let Some(tr) = &self.transit {
+                    let (frame, done) = tr.frame_at(t);
+                    self.task = frame;
+                    if done {
+                        self.transit = None;
+                        self.sup.approach(t);
+                    }
+                    self.zc = self.approach.step(false, dt);
+                } else {
+                    self.zc = self.approach.step(self.sup.descend(t), dt);
+                    if self.sup.touchdown(lambda, t) {
+                        self.law.begin(b, &(b.a_t_w * self.task.n_t));
+                    }
+                }
+            }
+            Phase::Detumble => {
+                match self.sup.contact_gate(spin, spin_dot, eta, t, q) {
+                    PushEnd::Finished => return false,
+                    PushEnd::Release if self.p.planar() => {
+                        // The planar method stops here: hold the joints, wait for a point.
+                        self.held = true;
+                        self.sup.hold_at(q);
+                        self.sup.select(t);
+                        return true;
+                    }
+                    PushEnd::Release => {
+                        self.release_f = self.telemetry[4];
+                        self.approach.reset(self.zc.z, self.zc.z_dot);
+                        self.base.capture_offset(m);
+                        return self.release(m, rel, lambda);
+                    }
+                    PushEnd::Going => {}
+                }
+                let f_ref = self.push_reference(t, spin_dot);
+                self.telemetry[4] = f_ref;
+                let inp = NormalInput {
+                    lambda,
+                    f_ref,
+                    force_w: self.measured_force,
+                    dt,
+                };
+                self.law.step(&mut self.zc, &inp);
+                if self.law.tracks_point() {
+                    match self.sup.contact_watch(lambda, rel.z, rel.y.norm(), t, q) {
+                        Watch::Restart(gap) => self.approach.restart_at(gap),
+                        Watch::Keep => {}
+                        Watch::Stopped => return false,
+                    }
+                }
+            }
+            Phase::Release => {
+                if spin <= self.sup.finish_spin() {
+                    return self.sup.finish(q);
+                }
+                return self.release(m, rel, lambda);
+            }
+            _ => return false,
+        }
+        self.gates(m)
+    }
+
+    /// The reach and joint watchdogs.
+    fn gates(&mut self, m: &Measurement) -> bool {
+        let q = &m.chaser.q;
+        if !self.sup.reach_gate(self.telemetry[8], q) {
+            return false;
+        }
+        self.limits.is_empty() || self.sup.joint_gate(q, &m.chaser.qd, &self.limits)
+    }
+
+    /// RELEASE: the push reference ramps to zero over `release_s` (admittance), then the tip
+    /// backs out to the standoff, then SELECT.
+    fn release(&mut self, m: &Measurement, rel: &Relative, lambda: f64) -> bool {
+        let (t, dt) = (m.t, self.p.dt);
+        let s = self.sup.in_phase(t);
+        let ramp = self.p.push.release_s;
+        if s < ramp && self.law.uses_push_reference() {
+            let f_ref = self.release_f * (1.0 - s / ramp);
+            self.telemetry[4] = f_ref;
+            let inp = NormalInput {
+                lambda,
+                f_ref,
+                force_w: self.measured_force,
+                dt,
+            };
+            self.law.step(&mut self.zc, &inp);
+            self.approach.reset(self.zc.z, self.zc.z_dot);
+        } else {
+            self.zc = self.approach.step(false, dt);
+            let standoff = self.p.approach.standoff_m;
+            if lambda <= 0.0 && (rel.z - standoff).abs() < 1e-3 {
+                self.sup.select(t);
+            }
+        }
+        self.gates(m)
+    }
+
+    /// SELECT: the next point, at the target's attitude predicted for the expected touch-down;
+    /// a chosen point starts a transit to it. A fixed point is taken again once it brakes with
+    /// efficiency ≥ `eta_min`.
+    fn choose(&mut self, m: &Measurement, b: &Bodies) {
+        let tg = &m.target;
+        let motion = TargetMotion {
+            r_w: tg.r_t_w,
+            v_w: tg.v_t_w,
+            quat_w: tg.quat_t_w,
+            omega_t: tg.quat_t_w.inverse_transform_vector(&tg.omega_t_w),
+        };
+        let a = &self.p.approach;
+        let horizon = 2.0 + a.sync_s + a.standoff_m / a.speed_m_s;
+        let future = self
+            .torque_free
+            .as_ref()
+            .map_or(motion, |tf| tf.predict(&motion, horizon, 0.01));
+        let planar = self.p.planar();
+        let (p_t, n_t, tau_u_t) = if self.auto {
+            let p1 = self.res.data.origin_w[1];
+            let (reach, keep) = (self.reach_max, 0.85);
+            let back = a.standoff_m + self.p.tip_radius;
+            let reachable = |p_w: &Vector3<f64>, n_w: &Vector3<f64>| {
+                (p_w + n_w * back - p1).norm() <= keep * reach && (p_w - p1).norm() <= keep * reach
+            };
+            let Some(c) = select(
+                &self.faces,
+                &future,
+                &b.p_h_w,
+                &self.select,
+                Some(&reachable),
+            ) else {
+                return;
+            };
+            (c.p_t, c.n_t, c.tau_u_t)
+        } else {
+            let tau = self.task.torque_per_newton_t();
+            let w = future.omega_t;
+            let denom = w.norm() * tau.norm();
+            let eta = if denom > 0.0 {
+                -w.dot(&tau) / denom
+            } else {
+                -1.0
+            };
+            if eta < self.p.select.eta_min {
+                return;
+            }
+            (self.task.p_c_t, self.task.n_t, tau)
+        };
+        let axis = Vector3::from(self.p.task.approach_axis_e);
+        let Some(mut goal) = TaskFrame::for_task(p_t, n_t, axis, self.p.tip_radius, planar) else {
+            return;
+        };
+        goal.r_hd_t = attitude_for(&b.a_t_w.tr_mul(&b.a_h_w), &axis, &n_t);
+        self.tau_u_t = tau_u_t;
+        self.k_omega = self.p.k_omega_for(&tau_u_t);
+        self.held = false;
+        let ap = &self.p.approach;
+        self.transit = Some(Transit::new(
+            self.task.clone(),
+            goal,
+            m.t,
+            ap.transit_speed_m_s,
+            ap.transit_rate_rad_s,
+            planar,
+        ));
+        self.sup.approach(m.t);
+    }
+
+    /// The torques for the tip acceleration `xdd` (with the base wrench already in `cmd`), and
+    /// the solve's watchdogs. False when the controller stopped.
+    pub(super) fn solve(&mut self, m: &Measurement, xdd: &Vector6<f64>, cmd: &mut Command) -> bool {
+        let s = &m.chaser;
+        let (f, mo) = (m.f_tip_w, m.m_tip_w);
+        let f_h = Vector6::new(f.x, f.y, f.z, mo.x, mo.y, mo.z);
+        let f_b = base_wrench(cmd, s);
+        if let Some(ns) = &mut self.null {
+            ns.bias(&self.model, s, &self.limits, &mut self.res.null_bias);
+        }
+        let ok = self
+            .res
+            .torques(&self.model, s, xdd, &f_h, &f_b, &mut cmd.tau);
+        self.telemetry[7] = self.res.sigma_min;
+        self.telemetry[1] = self.zc.z;
+        self.sup.solve_gate(ok, self.res.sigma_min, &cmd.tau, &s.q)
+    }
+
+    /// Once stopped: planar tasks hold the joints where they were; spatial ones back the tip
+    /// out of the target's swept volume first (falling back to the hold if that cannot be
+    /// solved).
+    pub(super) fn stopped(&mut self, m: &Measurement, b: &Bodies, cmd: &mut Command) {
+        let (kp, kd) = (self.p.gains.hold_kp, self.p.gains.hold_kd);
+        if !self.p.planar() && self.sup.stopped() {
+            let ap = &self.p.approach;
+            let radius = self.bound_radius + ap.retreat_margin_m + self.p.tip_radius;
+            let speed = ap.transit_speed_m_s;
+            let r = self
+                .retreat
+                .get_or_insert_with(|| Retreat::new(b, radius, speed, m.t));
+            let g = &self.p.gains;
+            let xdd = r.command(
+                b,
+                m.t,
+                (g.tangential.kp, g.tangential.kd),
+                (g.orientation.kp, g.orientation.kd),
+            );
+            let s = &m.chaser;
+            let f_h = Vector6::new(m.f_tip_w.x, m.f_tip_w.y, m.f_tip_w.z, 0.0, 0.0, 0.0);
+            let f_b = base_wrench(cmd, s);
+            if self
+                .res
+                .torques(&self.model, s, &xdd, &f_h, &f_b, &mut cmd.tau)
+                && cmd
+                    .tau
+                    .iter()
+                    .all(|t| t.is_finite() && t.abs() <= self.p.watchdog.tau_max)
+            {
+                return;
+            }
+        }
+        self.res
+            .hold(&m.chaser, self.sup.q_hold(), kp, kd, &mut cmd.tau);
+    }
+}
+
+/// The base wrench `[F_0; N_0]` a command applies (thrusters plus the wheels' torque on the
+/// base), inertial, at the base CoM.
+fn base_wrench(cmd: &Command, s: &ChaserState) -> Vector6<f64> {
+    let n = cmd.base_torque_w + s.quat_b_w * cmd.wheel_torque_b;
+    let f = cmd.base_force_w;
+    Vector6::new(f.x, f.y, f.z, n.x, n.y, n.z)
+}

@@ -1,0 +1,249 @@
+//! Moves of the tip between pushes: the frame the tip holds while a point is being chosen
+//! ([`TaskFrame::at_tip`]), the [`Transit`] that glides the task frame from there to a newly
+//! chosen point (position, normal and desired attitude interpolated, so the tracking errors
+//! stay small), and the [`Retreat`] out of the target's swept volume after the end of a
+//! spatial run.
+//!
+//! Owns references only; the tracking laws turn them into accelerations.
+
+use super::select::faces;
+use super::task::{Bodies, TaskFrame};
+use crate::math::rotation_log;
+use crate::target::Geometry;
+use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3, Vector6};
+
+/// Smoothstep 0 -> 1 (zero slope at both ends).
+fn smooth(u: f64) -> f64 {
+    let u = u.clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
+
+impl TaskFrame {
+    /// The frame in which the measured tip sits exactly at `standoff` along the normal with no
+    /// tangential or attitude error: its normal is minus the tip's approach axis (projected on
+    /// the plane for planar tasks). The tip holds it while nothing is chosen.
+    pub fn at_tip(
+        b: &Bodies,
+        approach_axis_e: &Vector3<f64>,
+        standoff: f64,
+        tip_radius: f64,
+        planar: bool,
+    ) -> Option<Self> {
+        let r_r = b.a_t_w.tr_mul(&b.a_h_w);
+        let mut n = -(r_r * approach_axis_e);
+        if planar {
+            n.z = 0.0;
+        }
+        let n = n.try_normalize(1e-9)?;
+        let rho = b.a_t_w.tr_mul(&(b.p_h_w - b.r_t_w));
+        let p = rho - n * (standoff + tip_radius);
+        let mut f = TaskFrame::for_task(p, n, *approach_axis_e, tip_radius, planar)?;
+        f.r_hd_t = r_r;
+        Some(f)
+    }
+}
+
+/// A glide of the task frame from `from` to `to`, timed by the transit speed and turn rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transit {
+    from: TaskFrame,
+    to: TaskFrame,
+    t0: f64,
+    duration: f64,
+    planar: bool,
+}
+
+impl Transit {
+    /// A transit starting at `t0`, lasting the longer of distance / `speed` and turn / `rate`
+    /// (at least 0.5 s).
+    pub fn new(
+        from: TaskFrame,
+        to: TaskFrame,
+        t0: f64,
+        speed: f64,
+        rate: f64,
+        planar: bool,
+    ) -> Self {
+        let dist = (to.p_c_t - from.p_c_t).norm();
+        let turn = rotation_log(&(to.r_hd_t * from.r_hd_t.transpose())).norm();
+        let duration = (dist / speed).max(turn / rate).max(0.5);
+        Self {
+            from,
+            to,
+            t0,
+            duration,
+            planar,
+        }
+    }
+
+    /// Its duration, s.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// The frame at time `t`, and whether the transit is over.
+    pub fn frame_at(&self, t: f64) -> (TaskFrame, bool) {
+        let u = (t - self.t0) / self.duration;
+        if u >= 1.0 {
+            return (self.to.clone(), true);
+        }
+        let s = smooth(u);
+        let (a, b) = (&self.from, &self.to);
+        let p = a.p_c_t + (b.p_c_t - a.p_c_t) * s;
+        let n = Unit::new_normalize(a.n_t)
+            .try_slerp(&Unit::new_normalize(b.n_t), s, 1e-9)
+            .map_or_else(|| if s < 0.5 { a.n_t } else { b.n_t }, |n| n.into_inner());
+        let qa = UnitQuaternion::from_matrix(&a.r_hd_t);
+        let qb = UnitQuaternion::from_matrix(&b.r_hd_t);
+        let r = qa
+            .try_slerp(&qb, s, 1e-9)
+            .unwrap_or(if s < 0.5 { qa } else { qb });
+        let mut f = TaskFrame::for_task(p, n, b.approach_axis_e, b.tip_radius, self.planar)
+            .unwrap_or_else(|| b.clone());
+        f.r_hd_t = *r.to_rotation_matrix().matrix();
+        (f, false)
+    }
+}
+
+/// The radius of the smallest sphere about the target's CoM that holds its shape, m.
+pub fn bounding_radius(g: &Geometry) -> f64 {
+    match g {
+        Geometry::Box { half } => half.norm(),
+        Geometry::Polytope { .. } => faces(g)
+            .iter()
+            .flat_map(|f| {
+                f.vertices
+                    .iter()
+                    .map(|uv| f.point_t(uv).norm())
+                    .collect::<Vec<_>>()
+            })
+            .fold(0.0, f64::max),
+    }
+}
+
+/// After the end of a spatial run: the tip backs out along the line from the target's CoM to
+/// beyond its bounding sphere (plus a margin), following the target's CoM, and holds there
+/// with the attitude it had.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Retreat {
+    start: Vector3<f64>,
+    goal: Vector3<f64>,
+    att: Matrix3<f64>,
+    t0: f64,
+    duration: f64,
+}
+
+impl Retreat {
+    /// From the measured bodies at the stop, to `radius` m from the target's CoM at `speed`.
+    pub fn new(b: &Bodies, radius: f64, speed: f64, t0: f64) -> Self {
+        let start = b.p_h_w - b.r_t_w;
+        let dir = start.try_normalize(1e-9).unwrap_or_else(Vector3::x);
+        let goal = if start.norm() >= radius {
+            start
+        } else {
+            dir * radius
+        };
+        Self {
+            duration: ((goal - start).norm() / speed).max(0.5),
+            start,
+            goal,
+            att: b.a_h_w,
+            t0,
+        }
+    }
+
+    /// The inertial tip acceleration of a PD (gains `pos`, `att` as (k_p, k_d)) toward the
+    /// retreat reference at time `t`.
+    pub fn command(&self, b: &Bodies, t: f64, pos: (f64, f64), att: (f64, f64)) -> Vector6<f64> {
+        let s = smooth((t - self.t0) / self.duration);
+        let rel = self.start + (self.goal - self.start) * s;
+        let a = (b.r_t_w + rel - b.p_h_w) * pos.0 + (b.v_t_w - b.v_h_w) * pos.1;
+        let e = rotation_log(&(self.att * b.a_h_w.transpose()));
+        let al = e * att.0 - b.omega_h_w * att.1;
+        Vector6::new(a.x, a.y, a.z, al.x, al.y, al.z)
+    }
+}
+
+/// The rotation taking `r_r`'s approach axis onto `-n` (the smallest such turn), applied to
+/// `r_r`: the desired relative tip attitude at a point with outward normal `n`.
+pub fn attitude_for(
+    r_r: &Matrix3<f64>,
+    approach_axis_e: &Vector3<f64>,
+    n_t: &Vector3<f64>,
+) -> Matrix3<f64> {
+    let now = r_r * approach_axis_e;
+    let turn = UnitQuaternion::rotation_between(&now, &(-n_t)).unwrap_or_else(|| {
+        let any = if now.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        UnitQuaternion::from_axis_angle(&Unit::new_normalize(now.cross(&any)), std::f64::consts::PI)
+    });
+    *(Rotation3::from(turn) * Rotation3::from_matrix_unchecked(*r_r)).matrix()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn bodies() -> Bodies {
+        Bodies {
+            p_h_w: Vector3::new(1.95, 0.3, 0.0),
+            v_h_w: Vector3::zeros(),
+            a_h_w: Matrix3::identity(),
+            omega_h_w: Vector3::zeros(),
+            r_t_w: Vector3::new(2.5, 0.0, 0.0),
+            v_t_w: Vector3::zeros(),
+            a_t_w: Matrix3::identity(),
+            omega_t_w: Vector3::zeros(),
+        }
+    }
+
+    #[test]
+    fn the_hold_frame_has_no_error_and_a_transit_ends_on_its_goal() {
+        let b = bodies();
+        let hold = TaskFrame::at_tip(&b, &Vector3::x(), 0.03, 0.0, false).unwrap();
+        let rel = hold.relative(&b);
+        assert_relative_eq!(rel.z, 0.03, epsilon = 1e-12);
+        assert!(rel.y.norm() < 1e-12 && rel.e_o_t.norm() < 1e-12);
+        let mut goal = TaskFrame::for_task(
+            Vector3::new(0.0, -0.4, 0.1),
+            Vector3::new(0.0, -1.0, 0.0),
+            Vector3::x(),
+            0.0,
+            false,
+        )
+        .unwrap();
+        goal.r_hd_t = attitude_for(&hold.r_hd_t, &Vector3::x(), &goal.n_t);
+        assert_relative_eq!(goal.r_hd_t * Vector3::x(), -goal.n_t, epsilon = 1e-12);
+        let tr = Transit::new(hold.clone(), goal.clone(), 1.0, 0.05, 0.2, false);
+        assert!(
+            tr.duration() > 7.0,
+            "turn of 90 deg at 0.2 rad/s: {}",
+            tr.duration()
+        );
+        let (f0, done0) = tr.frame_at(1.0);
+        assert!(!done0);
+        assert_relative_eq!(f0.p_c_t, hold.p_c_t, epsilon = 1e-12);
+        let (mid, _) = tr.frame_at(1.0 + tr.duration() / 2.0);
+        assert!((mid.n_t.norm() - 1.0).abs() < 1e-12);
+        let (f1, done) = tr.frame_at(1.0 + tr.duration());
+        assert!(done && f1 == goal);
+    }
+
+    #[test]
+    fn retreat_goes_beyond_the_bounding_sphere() {
+        let g = Geometry::Box {
+            half: Vector3::new(0.5, 0.4, 0.3),
+        };
+        let r = bounding_radius(&g);
+        assert_relative_eq!(r, 0.5f64.hypot(0.4).hypot(0.3), epsilon = 1e-12);
+        let b = bodies();
+        let rt = Retreat::new(&b, r + 0.3, 0.05, 0.0);
+        assert!((rt.goal.norm() - (r + 0.3)).abs() < 1e-12);
+        let a = rt.command(&b, 1e9, (16.0, 8.0), (16.0, 8.0));
+        assert!(a[0] < 0.0, "pulls the tip away from the target: {a}");
+    }
+}
