@@ -105,6 +105,9 @@ fn parse_kind(c: &str) -> Result<ControllerKind, Failure> {
 /// Warnings of a scenario, once, on stderr.
 fn warn(sc: &Scenario, quiet: bool) {
     if !quiet {
+        for n in &sc.notes {
+            eprintln!("note: {n}");
+        }
         for w in &sc.warnings {
             eprintln!("warning: {w}");
         }

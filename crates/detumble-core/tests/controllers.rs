@@ -39,7 +39,7 @@ fn hybrid_detumbles_the_planar_case_in_the_core_loop() {
     let spin = sim.state().target.omega_b_w.norm() / 5f64.to_radians();
     assert!(spin < 0.01, "spin ratio {spin}");
     assert_eq!(sim.phase(), Phase::Finished);
-    assert_eq!(sim.telemetry_names().len(), 10);
+    assert_eq!(sim.telemetry_names().len(), 16);
 }
 
 #[test]

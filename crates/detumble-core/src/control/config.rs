@@ -237,6 +237,13 @@ pub struct GainsConfig {
     pub hold_kd: f64,
     /// Feed the target's recoil forward (method.md 4.5).
     pub feedforward: bool,
+    /// Redundant arms: null-space joint damping, s⁻¹.
+    pub null_damping: f64,
+    /// Redundant arms: null-space pull toward each joint's mid-range, s⁻² (rad/s² per unit of
+    /// half range).
+    pub null_limits: f64,
+    /// Redundant arms: null-space push up the gradient of σ_min(J*), s⁻² per unit of ∂σ/∂q.
+    pub null_sigma: f64,
 }
 
 impl Default for GainsConfig {
@@ -254,6 +261,9 @@ impl Default for GainsConfig {
             hold_kp: 16.0,
             hold_kd: 8.0,
             feedforward: true,
+            null_damping: 5.0,
+            null_limits: 0.5,
+            null_sigma: 1.0,
         }
     }
 }
@@ -337,6 +347,9 @@ pub struct ApproachConfig {
     pub transit_speed_m_s: f64,
     /// Turn rate of the tip's attitude during a transit, rad/s.
     pub transit_rate_rad_s: f64,
+    /// How far out the tip swings mid-way through a transit, m (clear of the edges between
+    /// two faces).
+    pub transit_clearance_m: f64,
     /// Spatial tasks: after FINISHED, STALLED or ABORT the tip backs out to this far beyond
     /// the target's bounding sphere, m.
     pub retreat_margin_m: f64,
@@ -353,6 +366,7 @@ impl Default for ApproachConfig {
             touch_force_n: 0.05,
             transit_speed_m_s: 0.05,
             transit_rate_rad_s: 0.2,
+            transit_clearance_m: 0.2,
             retreat_margin_m: 0.3,
         }
     }
@@ -635,6 +649,9 @@ impl ControllerConfig {
         }
         Check::nonneg("gains.hold_kp", g.hold_kp)?;
         Check::nonneg("gains.hold_kd", g.hold_kd)?;
+        Check::nonneg("gains.null_damping", g.null_damping)?;
+        Check::nonneg("gains.null_limits", g.null_limits)?;
+        Check::nonneg("gains.null_sigma", g.null_sigma)?;
         let p = &self.push;
         Check::pos("push.f_max_n", p.f_max_n)?;
         Check::pos("push.t_d_s", p.t_d_s)?;
@@ -650,6 +667,7 @@ impl ControllerConfig {
         Check::pos("approach.touch_force_n", a.touch_force_n)?;
         Check::pos("approach.transit_speed_m_s", a.transit_speed_m_s)?;
         Check::pos("approach.transit_rate_rad_s", a.transit_rate_rad_s)?;
+        Check::nonneg("approach.transit_clearance_m", a.transit_clearance_m)?;
         Check::nonneg("approach.retreat_margin_m", a.retreat_margin_m)?;
         let sel = &self.select;
         if !(sel.eta_min > -1.0 && sel.eta_min < 1.0) {

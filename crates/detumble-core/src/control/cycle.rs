@@ -36,10 +36,6 @@ pub struct NullSpace {
 impl NullSpace {
     /// Samples between two gradients of σ_min.
     pub const EVERY: usize = 20;
-    /// Gain of the joint-limit term, s⁻² (rad/s² at a limit, per unit of half range).
-    pub const K_LIMITS: f64 = 2.0;
-    /// Gain of the σ_min term, s⁻² per unit of ∂σ/∂q.
-    pub const K_SIGMA: f64 = 4.0;
 
     pub(super) fn new(model: &ChaserModel) -> Self {
         Self {
@@ -70,8 +66,10 @@ impl NullSpace {
         model: &ChaserModel,
         s: &ChaserState,
         limits: &[(f64, f64, f64)],
+        gains: (f64, f64),
         out: &mut DVector<f64>,
     ) {
+        let (k_limits, k_sigma) = gains;
         let n = model.n();
         if self.count % Self::EVERY == 0 {
             self.state.clone_from(s);
@@ -87,11 +85,11 @@ impl NullSpace {
         }
         self.count += 1;
         for j in 0..n {
-            let mut a = Self::K_SIGMA * self.grad[j];
+            let mut a = k_sigma * self.grad[j];
             if let Some(&(lo, hi, _)) = limits.get(j) {
                 if lo.is_finite() && hi.is_finite() && hi > lo {
                     let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-                    a += Self::K_LIMITS * (mid - s.q[j]) / half;
+                    a += k_limits * (mid - s.q[j]) / half;
                 }
             }
             out[j] = a;
@@ -150,11 +148,13 @@ impl HybridController {
                 if let Some(tr) = &self.transit {
                     let (frame, done) = tr.frame_at(t);
                     self.task = frame;
+                    let a = &self.p.approach;
+                    self.zc = tr.lift(t, a.standoff_m);
                     if done {
                         self.transit = None;
                         self.sup.approach(t);
+                        self.approach.reset(a.standoff_m, 0.0);
                     }
-                    self.zc = self.approach.step(false, dt);
                 } else {
                     self.zc = self.approach.step(self.sup.descend(t), dt);
                     if self.sup.touchdown(lambda, t) {
@@ -163,6 +163,15 @@ impl HybridController {
                 }
             }
             Phase::Detumble => {
+                // A face turning away from the arm ends the push like a low efficiency does.
+                let to_arm = (self.res.data.origin_w[1] - b.p_h_w).normalize();
+                let turned =
+                    (b.a_t_w * self.task.n_t).dot(&to_arm) < PUSH_CONE_DEG.to_radians().cos();
+                let eta = if turned && !self.p.planar() {
+                    -1.0
+                } else {
+                    eta
+                };
                 match self.sup.contact_gate(spin, spin_dot, eta, t, q) {
                     PushEnd::Finished => return false,
                     PushEnd::Release if self.p.planar() => {
@@ -267,11 +276,17 @@ impl HybridController {
             let (reach, keep) = (self.reach_max, 0.85);
             let back = a.standoff_m + self.p.tip_radius;
             let reachable = |p_w: &Vector3<f64>, n_w: &Vector3<f64>| {
-                (p_w + n_w * back - p1).norm() <= keep * reach && (p_w - p1).norm() <= keep * reach
+                comfortable(p_w, n_w, &p1, back, keep * reach)
+            };
+            // Scored against the angular momentum, not the rate (see `momentum_efficiency`):
+            // `select` ranks by `-v·τ_u` for the `omega_t` it is given.
+            let by_momentum = TargetMotion {
+                omega_t: self.p.target_inertia_t * future.omega_t,
+                ..future
             };
             let Some(c) = select(
                 &self.faces,
-                &future,
+                &by_momentum,
                 &b.p_h_w,
                 &self.select,
                 Some(&reachable),
@@ -281,7 +296,7 @@ impl HybridController {
             (c.p_t, c.n_t, c.tau_u_t)
         } else {
             let tau = self.task.torque_per_newton_t();
-            let w = future.omega_t;
+            let w = self.p.target_inertia_t * future.omega_t;
             let denom = w.norm() * tau.norm();
             let eta = if denom > 0.0 {
                 -w.dot(&tau) / denom
@@ -298,6 +313,7 @@ impl HybridController {
             return;
         };
         goal.r_hd_t = attitude_for(&b.a_t_w.tr_mul(&b.a_h_w), &axis, &n_t);
+        goal.free_roll = !planar;
         self.tau_u_t = tau_u_t;
         self.k_omega = self.p.k_omega_for(&tau_u_t);
         self.held = false;
@@ -306,8 +322,12 @@ impl HybridController {
             self.task.clone(),
             goal,
             m.t,
-            ap.transit_speed_m_s,
-            ap.transit_rate_rad_s,
+            (
+                ap.transit_speed_m_s,
+                ap.transit_rate_rad_s,
+                ap.accel_m_s2,
+                ap.transit_clearance_m,
+            ),
             planar,
         ));
         self.sup.approach(m.t);
@@ -321,7 +341,14 @@ impl HybridController {
         let f_h = Vector6::new(f.x, f.y, f.z, mo.x, mo.y, mo.z);
         let f_b = base_wrench(cmd, s);
         if let Some(ns) = &mut self.null {
-            ns.bias(&self.model, s, &self.limits, &mut self.res.null_bias);
+            let g = &self.p.gains;
+            ns.bias(
+                &self.model,
+                s,
+                &self.limits,
+                (g.null_limits, g.null_sigma),
+                &mut self.res.null_bias,
+            );
         }
         let ok = self
             .res
@@ -367,6 +394,29 @@ impl HybridController {
         self.res
             .hold(&m.chaser, self.sup.q_hold(), kp, kd, &mut cmd.tau);
     }
+}
+
+/// Largest angle between a pushed face's outward normal and the direction from the point to
+/// the arm's shoulder for a push to start, deg: beyond it the wrist must bend too far to push
+/// along the normal, and the face turns out of the arm's workspace during the push.
+pub const FACE_CONE_DEG: f64 = 65.0;
+/// ... and for a push to go on, deg (a push that turns beyond it is released).
+pub const PUSH_CONE_DEG: f64 = 80.0;
+
+/// Whether a point `p_w` with outward normal `n_w` is a comfortable push for an arm whose first
+/// joint is at `p1`: the standoff point `back` m out along the normal and the point within
+/// `reach`, and the normal within [`FACE_CONE_DEG`] of the direction to the shoulder.
+pub fn comfortable(
+    p_w: &Vector3<f64>,
+    n_w: &Vector3<f64>,
+    p1: &Vector3<f64>,
+    back: f64,
+    reach: f64,
+) -> bool {
+    let to_arm = (p1 - p_w).normalize();
+    (p_w + n_w * back - p1).norm() <= reach
+        && (p_w - p1).norm() <= reach
+        && n_w.dot(&to_arm) >= FACE_CONE_DEG.to_radians().cos()
 }
 
 /// The base wrench `[F_0; N_0]` a command applies (thrusters plus the wheels' torque on the

@@ -30,7 +30,7 @@ use crate::state::ChaserState;
 use nalgebra::{DVector, Vector3, Vector6};
 
 /// Telemetry columns of the target-frame controllers (`diagnostics.csv`), in order.
-pub const TELEMETRY: [&str; 10] = [
+pub const TELEMETRY: [&str; 16] = [
     "gap_m",
     "z_cmd_m",
     "tangential_error_m",
@@ -41,6 +41,12 @@ pub const TELEMETRY: [&str; 10] = [
     "sigma_min",
     "reach_m",
     "eta",
+    "task_point_t_x_m",
+    "task_point_t_y_m",
+    "task_point_t_z_m",
+    "task_normal_t_x",
+    "task_normal_t_y",
+    "task_normal_t_z",
 ];
 
 /// Reach of a serial arm: the sum of the distances joint 1 -> joint 2 -> ... -> tip, which
@@ -54,6 +60,26 @@ pub fn arm_reach(model: &ChaserModel) -> f64 {
         sum += (d.origin_w[k + 1] - d.origin_w[k]).norm();
     }
     sum + (d.tip_pos_w - d.origin_w[tip.body]).norm()
+}
+
+/// The braking efficiency of a push at a point with torque per newton `tau_u_t` (target
+/// frame) on the target's angular momentum: `η = -(L_t·τ_u) / (|L_t| |τ_u|)`, `L_t = I ω_t`.
+/// A push with η = 1 shrinks L without turning it; as L is fixed in space between pushes,
+/// this keeps its direction where the faces toward the chaser can still torque against it (a
+/// push along the energy gradient `-ω·τ_u`, method-3d.md's criterion, turns a non-principal
+/// tumble's L toward the line of sight, where they cannot). In a principal spin both agree.
+pub fn momentum_efficiency(
+    inertia_t: &nalgebra::Matrix3<f64>,
+    b: &Bodies,
+    tau_u_t: &Vector3<f64>,
+) -> f64 {
+    let l_t = inertia_t * b.a_t_w.tr_mul(&b.omega_t_w);
+    let denom = l_t.norm() * tau_u_t.norm();
+    if denom > 0.0 {
+        -l_t.dot(tau_u_t) / denom
+    } else {
+        f64::NAN
+    }
 }
 
 /// A target-frame controller: approach, normal law, tracking PIDs, supervisor, resolver.
@@ -75,7 +101,7 @@ pub struct HybridController {
     pub(super) sup: Supervisor,
     pub(super) t_start: f64,
     pub(super) measured_force: Vector3<f64>,
-    pub(super) telemetry: [f64; 10],
+    pub(super) telemetry: [f64; 16],
     /// `k_ω` and `τ_u` of the current point.
     pub(super) k_omega: f64,
     pub(super) tau_u_t: Vector3<f64>,
@@ -150,6 +176,7 @@ impl HybridController {
         let planar = p.planar();
         let mut res = Resolver::new(model, planar);
         res.mu2 = if res.task_rows() == n { 0.0 } else { 1e-6 };
+        res.null_damping = p.gains.null_damping;
         let reach_max = arm_reach(model);
         let sup = Supervisor::new(
             n,
@@ -164,11 +191,15 @@ impl HybridController {
         let auto = p.task.contact == ContactChoice::Auto;
         let axis = Vector3::from(p.task.approach_axis_e);
         // Chosen points start from the frame at the tip (set at the first sample).
-        let task = match &p.frame {
+        let mut task = match &p.frame {
             Some(f) => f.clone(),
             None => TaskFrame::for_task(Vector3::zeros(), Vector3::x(), axis, p.tip_radius, planar)
                 .ok_or_else(|| ConfigError::new("task.approach_axis_e", "is degenerate"))?,
         };
+        task.free_roll = !planar;
+        if !planar {
+            res.free_roll_axis_e = Some(axis);
+        }
         let limits: Vec<_> = model
             .joints
             .iter()
@@ -198,7 +229,7 @@ impl HybridController {
             sup,
             t_start: 0.0,
             measured_force: Vector3::zeros(),
-            telemetry: [f64::NAN; 10],
+            telemetry: [f64::NAN; 16],
             k_omega: p.k_omega,
             tau_u_t: p.tau_u_t,
             faces: if auto {
@@ -308,7 +339,7 @@ impl Controller for HybridController {
         let lambda = m.f_tip_w.dot(&n_w).max(0.0);
         let p1 = self.res.data.origin_w[1];
         let spin_dot = b.spin_dot(&self.tau_u_t);
-        let denom = b.omega_t_w.norm() * self.tau_u_t.norm();
+        let eta = momentum_efficiency(&self.p.target_inertia_t, &b, &self.tau_u_t);
         self.telemetry = [
             rel.z,
             self.zc.z,
@@ -319,11 +350,13 @@ impl Controller for HybridController {
             spin_dot,
             self.res.sigma_min,
             (b.p_h_w - p1).norm(),
-            if denom > 0.0 {
-                -spin_dot / denom
-            } else {
-                f64::NAN
-            },
+            eta,
+            self.task.p_c_t.x,
+            self.task.p_c_t.y,
+            self.task.p_c_t.z,
+            self.task.n_t.x,
+            self.task.n_t.y,
+            self.task.n_t.z,
         ];
         let thrusters = self.sup.phase() != Phase::Detumble;
         self.base.command(m, thrusters, self.p.dt, cmd);

@@ -17,8 +17,9 @@
 pub mod approach;
 pub mod base;
 pub mod config;
-mod cycle;
+pub mod cycle;
 pub mod hybrid;
+pub mod ik;
 pub mod motion;
 pub mod normal;
 pub mod params;

@@ -10,7 +10,7 @@ use super::select::faces;
 use super::task::{Bodies, TaskFrame};
 use crate::math::rotation_log;
 use crate::target::Geometry;
-use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix3, Unit, UnitQuaternion, Vector3, Vector6};
 
 /// Smoothstep 0 -> 1 (zero slope at both ends).
 fn smooth(u: f64) -> f64 {
@@ -39,6 +39,7 @@ impl TaskFrame {
         let p = rho - n * (standoff + tip_radius);
         let mut f = TaskFrame::for_task(p, n, *approach_axis_e, tip_radius, planar)?;
         f.r_hd_t = r_r;
+        f.free_roll = !planar;
         Some(f)
     }
 }
@@ -51,34 +52,56 @@ pub struct Transit {
     t0: f64,
     duration: f64,
     planar: bool,
+    /// Lift mid-way, m: the clearance, in proportion to the turn of the normal (up to 90 deg).
+    lift: f64,
 }
 
 impl Transit {
-    /// A transit starting at `t0`, lasting the longer of distance / `speed` and turn / `rate`
-    /// (at least 0.5 s).
+    /// A transit starting at `t0`: the normal lifts by `clearance` (scaled by the turn of the
+    /// normal, full at 90 deg) mid-way; it lasts the longest of distance / `speed`, turn /
+    /// `rate`, the time the lift needs at acceleration `accel`, and 0.5 s.
     pub fn new(
         from: TaskFrame,
         to: TaskFrame,
         t0: f64,
-        speed: f64,
-        rate: f64,
+        (speed, rate, accel, clearance): (f64, f64, f64, f64),
         planar: bool,
     ) -> Self {
         let dist = (to.p_c_t - from.p_c_t).norm();
         let turn = rotation_log(&(to.r_hd_t * from.r_hd_t.transpose())).norm();
-        let duration = (dist / speed).max(turn / rate).max(0.5);
+        let bend = from.n_t.angle(&to.n_t);
+        let lift = clearance * (bend / std::f64::consts::FRAC_PI_2).min(1.0);
+        // The lift's peak acceleration is (lift / 2) (2π / T)²: keep it at `accel`.
+        let t_lift = 2.0 * std::f64::consts::PI * (0.5 * lift / accel).sqrt();
+        let duration = (dist / speed).max(turn / rate).max(t_lift).max(0.5);
         Self {
             from,
             to,
             t0,
             duration,
             planar,
+            lift,
         }
     }
 
     /// Its duration, s.
     pub fn duration(&self) -> f64 {
         self.duration
+    }
+
+    /// The normal reference of the transit at time `t`: the standoff plus the lift at
+    /// mid-way, `lift (1 - cos 2πu) / 2`, so the tip swings clear of the edges between two
+    /// faces (the interpolated frame cuts the corner).
+    pub fn lift(&self, t: f64, standoff: f64) -> super::normal::NormalRef {
+        let u = ((t - self.t0) / self.duration).clamp(0.0, 1.0);
+        let w = 2.0 * std::f64::consts::PI / self.duration;
+        let ph = 2.0 * std::f64::consts::PI * u;
+        let h = 0.5 * self.lift;
+        super::normal::NormalRef {
+            z: standoff + h * (1.0 - ph.cos()),
+            z_dot: h * w * ph.sin(),
+            z_ddot: h * w * w * ph.cos(),
+        }
     }
 
     /// The frame at time `t`, and whether the transit is over.
@@ -101,6 +124,7 @@ impl Transit {
         let mut f = TaskFrame::for_task(p, n, b.approach_axis_e, b.tip_radius, self.planar)
             .unwrap_or_else(|| b.clone());
         f.r_hd_t = *r.to_rotation_matrix().matrix();
+        f.free_roll = b.free_roll;
         (f, false)
     }
 }
@@ -164,24 +188,7 @@ impl Retreat {
     }
 }
 
-/// The rotation taking `r_r`'s approach axis onto `-n` (the smallest such turn), applied to
-/// `r_r`: the desired relative tip attitude at a point with outward normal `n`.
-pub fn attitude_for(
-    r_r: &Matrix3<f64>,
-    approach_axis_e: &Vector3<f64>,
-    n_t: &Vector3<f64>,
-) -> Matrix3<f64> {
-    let now = r_r * approach_axis_e;
-    let turn = UnitQuaternion::rotation_between(&now, &(-n_t)).unwrap_or_else(|| {
-        let any = if now.x.abs() < 0.9 {
-            Vector3::x()
-        } else {
-            Vector3::y()
-        };
-        UnitQuaternion::from_axis_angle(&Unit::new_normalize(now.cross(&any)), std::f64::consts::PI)
-    });
-    *(Rotation3::from(turn) * Rotation3::from_matrix_unchecked(*r_r)).matrix()
-}
+pub use super::task::axis_onto as attitude_for;
 
 #[cfg(test)]
 mod tests {
@@ -218,7 +225,13 @@ mod tests {
         .unwrap();
         goal.r_hd_t = attitude_for(&hold.r_hd_t, &Vector3::x(), &goal.n_t);
         assert_relative_eq!(goal.r_hd_t * Vector3::x(), -goal.n_t, epsilon = 1e-12);
-        let tr = Transit::new(hold.clone(), goal.clone(), 1.0, 0.05, 0.2, false);
+        let tr = Transit::new(
+            hold.clone(),
+            goal.clone(),
+            1.0,
+            (0.05, 0.2, 0.04, 0.2),
+            false,
+        );
         assert!(
             tr.duration() > 7.0,
             "turn of 90 deg at 0.2 rad/s: {}",

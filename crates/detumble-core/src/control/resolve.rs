@@ -10,7 +10,7 @@
 //! Allocates nothing after [`Resolver::new`].
 
 use crate::algo::{crba, generalized, jacobian, kinematics, rnea};
-use crate::data::ChaserData;
+use crate::data::{ChaserData, Matrix6xX};
 use crate::model::ChaserModel;
 use crate::state::ChaserState;
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
@@ -43,6 +43,17 @@ pub struct Resolver {
     pub mu2: f64,
     /// Null-space joint damping, s⁻¹ (used when n > task rows).
     pub null_damping: f64,
+    /// `(σ_0, λ_max)`: below σ_min(J*) = σ_0 the task inverse is damped with up to λ_max².
+    pub singular_damping: (f64, f64),
+    /// Spatial tasks with a free roll: the tip axis (tip frame) whose direction is the only
+    /// attitude controlled; the task rows are then the three translations and the two
+    /// rotations perpendicular to the axis (5 rows), so the roll is one more redundant
+    /// degree of freedom.
+    pub free_roll_axis_e: Option<Vector3<f64>>,
+    /// Task rows of J* for the current solve (row `a` = task row `a`), m x n used.
+    jt: Matrix6xX,
+    /// Task row directions `[linear; angular]` of the free-roll rows 3 and 4, inertial.
+    roll_rows: [Vector6<f64>; 2],
     /// Null-space joint acceleration added to the damping (an objective's gradient, e.g. away
     /// from joint limits and singularities), s⁻²·rad; used when n > task rows.
     pub null_bias: DVector<f64>,
@@ -71,6 +82,10 @@ impl Resolver {
             m,
             mu2: if m == n { 0.0 } else { 1e-6 },
             null_damping: 5.0,
+            singular_damping: (0.05, 0.05),
+            free_roll_axis_e: None,
+            jt: Matrix6xX::zeros(n),
+            roll_rows: [Vector6::zeros(); 2],
             null_bias: DVector::zeros(n),
             qdd: DVector::zeros(n),
             qdd0: DVector::zeros(n),
@@ -82,7 +97,11 @@ impl Resolver {
 
     /// Number of task rows.
     pub fn task_rows(&self) -> usize {
-        self.m
+        if self.free_roll_axis_e.is_some() {
+            5
+        } else {
+            self.m
+        }
     }
 
     /// Evaluates the measured state: poses, H, c, tip Jacobian, J*, H*, c*, tip twist and J̇u.
@@ -154,15 +173,49 @@ impl Resolver {
         let jb = d.j_tip.fixed_view::<6, 6>(0, 0);
         let b_star = self.tip_bias_w + jb * xb;
         let e = xdd_cmd - b_star;
-        // Gram matrix of the task rows, padded to 6 x 6 with the identity.
-        let m = self.m;
+        // The task rows of J* (exact copies of rows of J*, or for a free roll the two
+        // rotations perpendicular to the tip axis), then their Gram matrix padded to 6 x 6
+        // with the identity.
+        let m = match self.free_roll_axis_e {
+            Some(axis_e) => {
+                let axis = (d.tip_rot_w * axis_e).normalize();
+                let any = if axis.x.abs() < 0.9 {
+                    Vector3::x()
+                } else {
+                    Vector3::y()
+                };
+                let u1 = axis.cross(&any).normalize();
+                let u2 = axis.cross(&u1);
+                for (i, u) in [u1, u2].iter().enumerate() {
+                    self.roll_rows[i] = Vector6::new(0.0, 0.0, 0.0, u.x, u.y, u.z);
+                }
+                for k in 0..n {
+                    for r in 0..3 {
+                        self.jt[(r, k)] = d.j_star[(r, k)];
+                    }
+                    for i in 0..2 {
+                        let u = &self.roll_rows[i];
+                        self.jt[(3 + i, k)] = (3..6).map(|r| u[r] * d.j_star[(r, k)]).sum();
+                    }
+                }
+                5
+            }
+            None => {
+                for a in 0..self.m {
+                    for k in 0..n {
+                        self.jt[(a, k)] = d.j_star[(self.rows[a], k)];
+                    }
+                }
+                self.m
+            }
+        };
+        let jt = &self.jt;
         let mut g = Matrix6::identity();
         for a in 0..m {
             for b in 0..m {
-                let (ra, rb) = (self.rows[a], self.rows[b]);
                 let mut acc = 0.0;
                 for k in 0..n {
-                    acc += d.j_star[(ra, k)] * d.j_star[(rb, k)];
+                    acc += jt[(a, k)] * jt[(b, k)];
                 }
                 g[(a, b)] = acc;
             }
@@ -174,8 +227,17 @@ impl Resolver {
             g.symmetric_eigenvalues().min()
         };
         self.sigma_min = lambda_min.max(0.0).sqrt();
+        // Near a singularity the inverse is damped, the more the closer (Nakamura's damped
+        // least squares): tracking gives way in the singular direction instead of the joint
+        // rates blowing up. Far from it (σ_min ≥ σ_0) nothing changes.
+        let (s0, lmax) = self.singular_damping;
+        let mu2 = if self.sigma_min < s0 {
+            self.mu2 + lmax * lmax * (1.0 - (self.sigma_min / s0).powi(2))
+        } else {
+            self.mu2
+        };
         for a in 0..m {
-            g[(a, a)] += self.mu2;
+            g[(a, a)] += mu2;
         }
         let Some(chol) = g.cholesky() else {
             tau.fill(0.0);
@@ -183,13 +245,19 @@ impl Resolver {
         };
         let mut et = Vector6::zeros();
         for a in 0..m {
-            et[a] = e[self.rows[a]];
+            et[a] = if self.free_roll_axis_e.is_some() && a >= 3 {
+                self.roll_rows[a - 3].dot(&e)
+            } else if self.free_roll_axis_e.is_some() {
+                e[a]
+            } else {
+                e[self.rows[a]]
+            };
         }
         let w = chol.solve(&et);
         for k in 0..n {
             let mut acc = 0.0;
             for a in 0..m {
-                acc += d.j_star[(self.rows[a], k)] * w[a];
+                acc += jt[(a, k)] * w[a];
             }
             self.qdd[k] = acc;
         }
@@ -202,7 +270,7 @@ impl Resolver {
             for a in 0..m {
                 let mut acc = 0.0;
                 for k in 0..n {
-                    acc += d.j_star[(self.rows[a], k)] * self.qdd0[k];
+                    acc += jt[(a, k)] * self.qdd0[k];
                 }
                 jq[a] = acc;
             }
@@ -210,7 +278,7 @@ impl Resolver {
             for k in 0..n {
                 let mut acc = self.qdd0[k];
                 for a in 0..m {
-                    acc -= d.j_star[(self.rows[a], k)] * w0[a];
+                    acc -= jt[(a, k)] * w0[a];
                 }
                 self.qdd[k] += acc;
             }

@@ -8,6 +8,28 @@
 use super::TargetMeasurement;
 use nalgebra::{Matrix3, UnitQuaternion, Vector2, Vector3};
 
+/// The smallest rotation taking `r_r`'s approach axis onto `-n`, applied to `r_r`: the desired
+/// relative tip attitude at a point with outward normal `n` that keeps the present roll.
+pub fn axis_onto(
+    r_r: &Matrix3<f64>,
+    approach_axis_e: &Vector3<f64>,
+    n_t: &Vector3<f64>,
+) -> Matrix3<f64> {
+    let now = r_r * approach_axis_e;
+    let turn = UnitQuaternion::rotation_between(&now, &(-n_t)).unwrap_or_else(|| {
+        let any = if now.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        UnitQuaternion::from_axis_angle(
+            &nalgebra::Unit::new_normalize(now.cross(&any)),
+            std::f64::consts::PI,
+        )
+    });
+    turn.to_rotation_matrix().matrix() * r_r
+}
+
 /// The desired contact, fixed in the target frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskFrame {
@@ -27,6 +49,10 @@ pub struct TaskFrame {
     pub r_hd_t: Matrix3<f64>,
     /// Tip sphere radius, m (the gap is measured to the sphere surface).
     pub tip_radius: f64,
+    /// Only the approach axis's direction is controlled (a ball pushes the same whatever its
+    /// roll): the orientation error is the smallest turn putting the axis on `-n`, so it has
+    /// no component about the axis. Spatial tasks use it; planar ones keep `r_hd_t`.
+    pub free_roll: bool,
 }
 
 /// Measured tip and target motion, inertial frame.
@@ -122,6 +148,7 @@ impl TaskFrame {
             approach_axis_e: approach_axis_e.try_normalize(1e-12)?,
             r_hd_t: Matrix3::identity(),
             tip_radius,
+            free_roll: false,
         })
     }
 
@@ -166,7 +193,12 @@ impl TaskFrame {
         let r_r = at.tr_mul(&b.a_h_w);
         let omega_r = at.tr_mul(&(b.omega_h_w - b.omega_t_w));
         let d = rho - self.p_c_t;
-        let e = crate::math::rotation_log(&(self.r_hd_t * r_r.transpose()));
+        let e = if self.free_roll {
+            let r_hd = axis_onto(&r_r, &self.approach_axis_e, &self.n_t);
+            crate::math::rotation_log(&(r_hd * r_r.transpose()))
+        } else {
+            crate::math::rotation_log(&(self.r_hd_t * r_r.transpose()))
+        };
         Relative {
             r_w: r,
             rho_t: rho,

@@ -1,5 +1,6 @@
 //! Uncommanded contact: does any collision shape of the chaser (base, links) overlap the
-//! target? The tip's push ball is the contact itself and is left out (shapes of the tip link).
+//! target? The tip's push ball is the contact itself and is left out (the shapes of the tip
+//! link, and a sphere centred on the tip point).
 //! No force model: an overlap ends the run, reported with the link's name.
 //!
 //! Shapes are tested through the target's own proximity query ([`crate::contact::detect`]):
@@ -34,11 +35,16 @@ pub fn first_overlap(
     r_t_w: &Vector3<f64>,
     a_t: &Matrix3<f64>,
 ) -> Option<Overlap> {
-    let tip_link = chaser.tip.as_ref().map(|t| t.name.as_str());
+    let tip = chaser.tip.as_ref();
+    let tip_link = tip.map(|t| t.name.as_str());
+    let push_ball = |body: usize, shape: &Shape| match (tip, shape) {
+        (Some(t), Shape::Sphere { center, .. }) => t.body == body && (center - t.pos).norm() < 1e-6,
+        _ => false,
+    };
     let g = &target.geometry;
     let depth_at = |p: &Vector3<f64>, r: f64| detect(g, r_t_w, a_t, p, r).depth;
     for c in &chaser.collision {
-        if Some(c.link.as_str()) == tip_link {
+        if Some(c.link.as_str()) == tip_link || push_ball(c.body, &c.shape) {
             continue;
         }
         let (rot, org) = (&data.rot_w[c.body], &data.origin_w[c.body]);

@@ -351,9 +351,9 @@ pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
     match &f.run_end {
         RunEnd::Completed => {}
         RunEnd::Invalid(why) => {
-            // Whatever the controller said, numbers from broken physics are not a result.
+            // Whatever the controller said, numbers from broken physics are not a result (its
+            // abort reason, if any, is kept for the diagnosis).
             outcome = Outcome::Invalid;
-            reason = None;
             invalid = Some(why.clone());
         }
         RunEnd::Interrupted => outcome = Outcome::Interrupted,

@@ -2,12 +2,13 @@
 //! Degrees appear only in keys ending `_deg`/`_deg_s` and are converted here; files the
 //! scenario names (URDFs) come from a [`Source`].
 
-use super::file::File;
+use super::file::{File, Start};
 use super::{Scenario, Source, contact};
 use crate::error::LoadError;
 use crate::urdf::{chaser_from_str, target_from_str};
 use detumble_core::ChaserState;
 use detumble_core::contact::Friction;
+use detumble_core::control::ControllerConfig;
 use detumble_core::math::quat_from_wxyz;
 use detumble_core::sim::{Accumulators, SimSettings, WorldModel, WorldState};
 use detumble_core::target::{Geometry, TargetModel};
@@ -16,37 +17,114 @@ use nalgebra::{DVector, Matrix3, UnitQuaternion, Vector3};
 fn attitude(
     quat: Option<[f64; 4]>,
     yaw: Option<f64>,
+    rpy: Option<[f64; 3]>,
     field: &str,
     err: &dyn Fn(&str, String) -> LoadError,
 ) -> Result<UnitQuaternion<f64>, LoadError> {
-    match (quat, yaw) {
-        (Some(_), Some(_)) => Err(err(field, "give quat_wxyz or yaw_deg, not both".into())),
-        (Some(q), None) => quat_from_wxyz(q, 1e-6).ok_or_else(|| {
+    match (quat, yaw, rpy) {
+        (Some(q), None, None) => quat_from_wxyz(q, 1e-6).ok_or_else(|| {
             err(
                 &format!("{field}.quat_wxyz"),
                 "is not a unit quaternion (|q| must be 1 within 1e-6)".into(),
             )
         }),
-        (None, Some(y)) => Ok(UnitQuaternion::from_euler_angles(0.0, 0.0, y.to_radians())),
-        (None, None) => Ok(UnitQuaternion::identity()),
+        (None, Some(y), None) => Ok(UnitQuaternion::from_euler_angles(0.0, 0.0, y.to_radians())),
+        // Fixed-axis roll, pitch, yaw as in URDF: R = Rz(yaw) Ry(pitch) Rx(roll).
+        (None, None, Some(r)) => Ok(UnitQuaternion::from_euler_angles(
+            r[0].to_radians(),
+            r[1].to_radians(),
+            r[2].to_radians(),
+        )),
+        (None, None, None) => Ok(UnitQuaternion::identity()),
+        _ => Err(err(
+            field,
+            "give one of quat_wxyz, yaw_deg or rpy_deg, not several".into(),
+        )),
     }
 }
 
 fn omega(
     deg: Option<[f64; 3]>,
     rad: Option<[f64; 3]>,
+    body_deg: Option<[f64; 3]>,
+    att: &UnitQuaternion<f64>,
     field: &str,
     err: &dyn Fn(&str, String) -> LoadError,
 ) -> Result<Vector3<f64>, LoadError> {
-    match (deg, rad) {
-        (Some(_), Some(_)) => Err(err(
+    match (deg, rad, body_deg) {
+        (Some(d), None, None) => Ok(Vector3::from(d).map(f64::to_radians)),
+        (None, Some(r), None) => Ok(Vector3::from(r)),
+        (None, None, Some(b)) => Ok(att * Vector3::from(b).map(f64::to_radians)),
+        (None, None, None) => Ok(Vector3::zeros()),
+        _ => Err(err(
             field,
-            "give omega_deg_s or omega_rad_s, not both".into(),
+            "give one of omega_deg_s, omega_rad_s or omega_body_deg_s, not several".into(),
         )),
-        (Some(d), None) => Ok(Vector3::from(d).map(f64::to_radians)),
-        (None, Some(r)) => Ok(Vector3::from(r)),
-        (None, None) => Ok(Vector3::zeros()),
     }
+}
+
+/// `start = "standoff"`: the joint angles that put the tip at the standoff from the first
+/// contact point, from the given angles (or a bent default) as the guess; with a note of the
+/// solution for the user.
+fn solve_start(
+    f: &File,
+    chaser: &detumble_core::ChaserModel,
+    cs: &ChaserState,
+    target: &TargetModel,
+    ts: &ChaserState,
+    err: &dyn Fn(&str, String) -> LoadError,
+) -> Result<(DVector<f64>, String), LoadError> {
+    use detumble_core::control::hybrid::arm_reach;
+    use detumble_core::control::ik::{first_contact, standoff_pose};
+    let key = "chaser.initial.start";
+    let mut guess = cs.clone();
+    if f.chaser.initial.q_deg.is_none() && f.chaser.initial.q_rad.is_none() {
+        // A bent, non-singular guess: every joint half a radian, inside its limits.
+        for (k, j) in chaser.joints.iter().enumerate() {
+            guess.q[k] = 0.5f64.clamp(j.limits.lower, j.limits.upper);
+        }
+    }
+    let world = WorldModel {
+        chaser: chaser.clone(),
+        target: target.clone(),
+        tip_radius: f.chaser.tip_radius_m,
+        law: detumble_core::contact::ContactLaw::KelvinVoigt {
+            stiffness: 1.0,
+            damping: 0.0,
+        },
+        friction: Friction {
+            mu: 0.0,
+            slip_velocity: 1e-3,
+        },
+    };
+    let init = WorldState {
+        t: 0.0,
+        chaser: guess,
+        target: ts.clone(),
+        acc: Accumulators::default(),
+    };
+    let cfg = &f.controller;
+    let (p, n) = first_contact(cfg, &world, &init, arm_reach(chaser))
+        .map_err(|e| err(key, e.to_string()))?;
+    let axis = cfg
+        .task
+        .as_ref()
+        .map_or(Vector3::x(), |t| Vector3::from(t.approach_axis_e));
+    let (q, iters) = standoff_pose(&world, &init, &p, &n, cfg.approach.standoff_m, &axis)
+        .map_err(|e| err(key, e.to_string()))?;
+    let deg: Vec<String> = q.iter().map(|x| format!("{:.3}", x.to_degrees())).collect();
+    let note = format!(
+        "start = \"standoff\": q_deg = [{}] ({iters} iterations) puts the tip {} m off the point [{:.3}, {:.3}, {:.3}] m (target frame), normal [{:.3}, {:.3}, {:.3}]",
+        deg.join(", "),
+        cfg.approach.standoff_m,
+        p.x,
+        p.y,
+        p.z,
+        n.x,
+        n.y,
+        n.z
+    );
+    Ok((q, note))
 }
 
 /// Builds the scenario of `f` (read from `file`, named `default_name` unless it names itself).
@@ -117,10 +195,17 @@ pub(super) fn build(
     }
     let chaser_state = ChaserState {
         r_b_w: Vector3::from(ci.r_b_w_m),
-        quat_b_w: attitude(ci.quat_wxyz, ci.yaw_deg, "chaser.initial", &err)?,
+        quat_b_w: attitude(ci.quat_wxyz, ci.yaw_deg, ci.rpy_deg, "chaser.initial", &err)?,
         q: DVector::from_vec(q),
         v_b_w: Vector3::from(ci.v_b_w_m_s),
-        omega_b_w: omega(ci.omega_deg_s, ci.omega_rad_s, "chaser.initial", &err)?,
+        omega_b_w: omega(
+            ci.omega_deg_s,
+            ci.omega_rad_s,
+            None,
+            &UnitQuaternion::identity(),
+            "chaser.initial",
+            &err,
+        )?,
         qd: DVector::from_vec(qd),
     };
     // Target.
@@ -184,9 +269,25 @@ pub(super) fn build(
     let ti = &t.initial;
     let mut target_state = ChaserState::zeros(&target.body);
     target_state.r_b_w = Vector3::from(ti.r_w_m);
-    target_state.quat_b_w = attitude(ti.quat_wxyz, ti.yaw_deg, "target.initial", &err)?;
+    target_state.quat_b_w = attitude(ti.quat_wxyz, ti.yaw_deg, ti.rpy_deg, "target.initial", &err)?;
     target_state.v_b_w = Vector3::from(ti.v_w_m_s);
-    target_state.omega_b_w = omega(ti.omega_deg_s, ti.omega_rad_s, "target.initial", &err)?;
+    target_state.omega_b_w = omega(
+        ti.omega_deg_s,
+        ti.omega_rad_s,
+        ti.omega_body_deg_s,
+        &target_state.quat_b_w,
+        "target.initial",
+        &err,
+    )?;
+    // A solved start: the tip at the standoff from the first contact point.
+    let mut notes = Vec::new();
+    let mut chaser_state = chaser_state;
+    if f.chaser.initial.start == Start::Standoff {
+        let (chaser_state_q, note) =
+            solve_start(&f, &chaser, &chaser_state, &target, &target_state, &err)?;
+        chaser_state.q = chaser_state_q;
+        notes.push(note);
+    }
     // Contact.
     let c = &f.contact;
     let (law, contact_note) = contact::build_law(
@@ -241,8 +342,12 @@ pub(super) fn build(
             acc: Accumulators::default(),
         },
         settings,
-        controller: f.controller,
+        controller: ControllerConfig {
+            base: f.chaser.base_control.clone().unwrap_or_default(),
+            ..f.controller
+        },
         contact_note,
         warnings: Vec::new(),
+        notes,
     })
 }

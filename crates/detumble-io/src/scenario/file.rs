@@ -3,6 +3,7 @@
 //! into a world.
 
 use detumble_core::control::ControllerConfig;
+use detumble_core::control::config::BaseControlConfig;
 use detumble_core::sim::Guards;
 use serde::Deserialize;
 
@@ -34,6 +35,8 @@ pub(super) struct ChaserSec {
     /// Actuator saturation, N m: the plant clips every joint at the smaller of this and the
     /// URDF effort limit.
     pub(super) torque_limit_nm: Option<f64>,
+    /// Thrusters and reaction wheels (the controller's base PD).
+    pub(super) base_control: Option<BaseControlConfig>,
     pub(super) initial: ChaserInit,
 }
 
@@ -44,6 +47,11 @@ pub(super) struct ChaserInit {
     pub(super) r_b_w_m: [f64; 3],
     pub(super) quat_wxyz: Option<[f64; 4]>,
     pub(super) yaw_deg: Option<f64>,
+    pub(super) rpy_deg: Option<[f64; 3]>,
+    /// `standoff`: solve the joint angles so the tip starts at the standoff from the first
+    /// contact point (the given `q` is the starting guess).
+    #[serde(default)]
+    pub(super) start: Start,
     pub(super) q_deg: Option<Vec<f64>>,
     pub(super) q_rad: Option<Vec<f64>>,
     #[serde(default)]
@@ -73,10 +81,13 @@ pub(super) struct BodyInit {
     pub(super) r_w_m: [f64; 3],
     pub(super) quat_wxyz: Option<[f64; 4]>,
     pub(super) yaw_deg: Option<f64>,
+    pub(super) rpy_deg: Option<[f64; 3]>,
     #[serde(default)]
     pub(super) v_w_m_s: [f64; 3],
     pub(super) omega_deg_s: Option<[f64; 3]>,
     pub(super) omega_rad_s: Option<[f64; 3]>,
+    /// Angular velocity in the target's own frame, deg/s.
+    pub(super) omega_body_deg_s: Option<[f64; 3]>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -89,4 +100,15 @@ pub(super) struct SimSec {
     /// Invariant guards; absent: the defaults.
     #[serde(default)]
     pub(super) guards: Guards,
+}
+
+/// How the chaser's joint angles are given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum Start {
+    /// As `q_deg`/`q_rad` say.
+    #[default]
+    Given,
+    /// Solved: the tip at the standoff from the first contact point, its axis along -n.
+    Standoff,
 }

@@ -82,6 +82,8 @@ pub struct Scenario {
     pub contact_note: ContactNote,
     /// Accuracy concerns found at load (a coarse contact step), for the summary and stderr.
     pub warnings: Vec<String>,
+    /// What the loader worked out for the user (a solved start), for stderr.
+    pub notes: Vec<String>,
 }
 
 impl Scenario {
@@ -106,13 +108,17 @@ impl Scenario {
     pub fn task_frame(&self) -> Option<TaskFrame> {
         let t = self.controller.task.as_ref()?;
         let (p, n) = t.point_and_normal()?;
-        TaskFrame::for_task(
+        let planar = t.mode == TaskMode::Planar;
+        let mut f = TaskFrame::for_task(
             Vector3::from(p),
             Vector3::from(n).normalize(),
             Vector3::from(t.approach_axis_e),
             self.model.tip_radius,
-            t.mode == TaskMode::Planar,
-        )
+            planar,
+        )?;
+        // Spatial tasks control only the tip axis's direction (see `TaskFrame::free_roll`).
+        f.free_roll = !planar;
+        Some(f)
     }
 
     /// What most likely breaks a run of this scenario: its contact step check, in words.
