@@ -43,6 +43,13 @@ enum InlineJoint {
     Prismatic,
 }
 
+/// Most inline links. The load's physics checks (the reduced mass of the contact, the contact
+/// modes) factor the dense (6+n)x(6+n) mass matrix, O(n³): 1,000 links took 0.6 s and the
+/// 4,000 that fit in a scenario's [`crate::scenario::MAX_TEXT`] took 54 s, where 100 take a
+/// few milliseconds. An inline chain is a page of the scenario; a longer one belongs in a URDF
+/// (at most [`crate::urdf::limits::MAX_JOINTS`] joints).
+pub const MAX_INLINE_LINKS: usize = 100;
+
 fn body(mass: f64, com: [f64; 3], i: &[[f64; 3]; 3]) -> BodyInertia {
     BodyInertia {
         mass,
@@ -59,6 +66,16 @@ pub fn build(
     tip: &str,
     tip_offset: [f64; 3],
 ) -> Result<ChaserModel, LoadError> {
+    if links.len() > MAX_INLINE_LINKS {
+        return Err(LoadError::Field {
+            file: file.into(),
+            field: "chaser.links".into(),
+            reason: format!(
+                "{} links; an inline chaser has at most {MAX_INLINE_LINKS} (give a longer chain as a URDF)",
+                links.len()
+            ),
+        });
+    }
     let mut b = ModelBuilder::new(
         "inline_chaser",
         "base",

@@ -15,6 +15,12 @@ pub const MAX_DEPTH: usize = 64;
 /// Most elements of any kind in one file: about 100 per link at the joint limit.
 pub const MAX_ELEMENTS: usize = 100_000;
 
+/// Most XML namespace declarations (`xmlns:x="..."`) in scope at any element. URDF uses none;
+/// xacro leftovers and vendor extensions a handful. Both xml-rs and urdf-rs copy every
+/// namespace in scope into every element they read, so the cost is elements × declarations:
+/// 40,000 declarations on `<robot>` took 3 s, the 800,000 that fit in the size limit 28 s.
+pub const MAX_NAMESPACES: usize = 64;
+
 /// Most `<joint>` elements (fixed ones included). The dynamics work on dense (6+n)×(6+n)
 /// matrices, so the cost of `inspect` grows as n³; 1,000 joints still take seconds.
 pub const MAX_JOINTS: usize = 1_000;

@@ -25,7 +25,7 @@
 
 mod rules;
 
-use super::limits::{MAX_DEPTH, MAX_ELEMENTS, MAX_JOINTS, MAX_LINKS};
+use super::limits::{MAX_DEPTH, MAX_ELEMENTS, MAX_JOINTS, MAX_LINKS, MAX_NAMESPACES};
 use crate::error::LoadError;
 use rules::{Attrs, Card, Ctx, JOINT_TYPES, Version, child, required_children, shown, valid_name};
 use std::collections::HashMap;
@@ -119,7 +119,9 @@ pub(crate) fn scan(text: &str, file: &str) -> Result<Outline, LoadError> {
         let line = reader.position().row + 1;
         let step = match event {
             XmlEvent::StartElement {
-                name, attributes, ..
+                name,
+                attributes,
+                namespace,
             } => {
                 if s.stack.is_empty() && reader.doctype().is_some_and(|d| d.contains("<!ENTITY")) {
                     Err(Problem {
@@ -128,6 +130,14 @@ pub(crate) fn scan(text: &str, file: &str) -> Result<Outline, LoadError> {
                         attribute: None,
                         reason: "entity declarations are not supported in a URDF".into(),
                     })
+                } else if declared_namespaces(&namespace) > MAX_NAMESPACES {
+                    Err(s.problem(
+                        line,
+                        Some(&name.local_name),
+                        format!(
+                            "more than {MAX_NAMESPACES} XML namespace declarations (xmlns) in scope, the limit for a URDF"
+                        ),
+                    ))
                 } else {
                     s.start(name.local_name, &attributes, line)
                 }
@@ -139,6 +149,23 @@ pub(crate) fn scan(text: &str, file: &str) -> Result<Outline, LoadError> {
         step.map_err(|p| p.into_error(file))?;
     }
     Ok(s.outline)
+}
+
+/// The namespace declarations in scope at an element, the three every document has (no prefix,
+/// `xml`, `xmlns`) not counted.
+fn declared_namespaces(ns: &xml::namespace::Namespace) -> usize {
+    use xml::namespace::{NS_EMPTY_URI, NS_NO_PREFIX, NS_XML_PREFIX, NS_XML_URI};
+    use xml::namespace::{NS_XMLNS_PREFIX, NS_XMLNS_URI};
+    ns.0.iter()
+        .filter(|(k, v)| {
+            !matches!(
+                (k.as_str(), v.as_str()),
+                (NS_NO_PREFIX, NS_EMPTY_URI)
+                    | (NS_XML_PREFIX, NS_XML_URI)
+                    | (NS_XMLNS_PREFIX, NS_XMLNS_URI)
+            )
+        })
+        .count()
 }
 
 #[derive(Default)]
