@@ -21,8 +21,9 @@ const PLANAR_URDF: &str = include_str!("../../models/planar_chaser.urdf");
 /// A 7-joint spatial arm with a fixed camera link, so 7-entry states reach the dynamics too.
 const ARM7_URDF: &str = include_str!("../../models/arm7_3d.urdf");
 
-/// How far one input got: `Ok` if every call accepted it, else the first refusal as the CLI
-/// prints it (the replay test lists these with `FUZZ_CORPUS_VERBOSE=1`; libFuzzer ignores it).
+/// How far one input got: `Ok` if it loaded (each target says what that means), else the first
+/// refusal as the CLI prints it (the replay test lists these with `FUZZ_CORPUS_VERBOSE=1`;
+/// libFuzzer ignores it).
 pub type Outcome = Result<(), String>;
 
 /// Every `Err` is rendered as the CLI would print it; the first is kept for the [`Outcome`].
@@ -57,6 +58,7 @@ pub fn scenario(data: &[u8]) -> Outcome {
         &mut first,
     ) {
         std::hint::black_box(sc.likely_cause());
+        // The CLI passes its controller's telemetry column count; any small count will do.
         shown(sc.check_output_size(8, false), &mut first);
         std::hint::black_box(sc.task_frame());
     }
