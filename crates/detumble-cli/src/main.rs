@@ -4,6 +4,7 @@
 
 mod bench;
 mod run;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use detumble_io::LoadError;
@@ -103,6 +104,47 @@ enum Command {
         /// Animation frame budget.
         #[arg(long, default_value_t = detumble_viz::anim::MAX_FRAMES)]
         gif_frames: usize,
+    },
+    /// Run a campaign: one scenario many times with varied keys and uncertainty; tables and plots.
+    Sweep {
+        /// Campaign TOML (`scenario`, `runs`, `seed`, `[vary]`).
+        campaign: PathBuf,
+        /// Output directory (results.csv, results.parquet, campaign.json, summary.txt, plots/).
+        #[arg(long)]
+        out: PathBuf,
+        /// Threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only the indices K with K mod N = I (I from 0); `detumble merge` joins the shards.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Rerun run K alone with every output of `detumble run` (in DIR/runs/K/).
+        #[arg(long, value_name = "K")]
+        only: Option<u64>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+        /// Controller of every run (hybrid, pid, impedance, none, joint_hold).
+        #[arg(long)]
+        controller: Option<String>,
+        /// Keep each run's timeseries.csv, diagnostics.csv and summary.json (DIR/runs/K/).
+        #[arg(long)]
+        keep_timeseries: bool,
+        /// Allow kept runs whose CSV files would exceed 2 GB in all.
+        #[arg(long)]
+        allow_large: bool,
+    },
+    /// Join the result directories of a campaign's shards into the table of the whole campaign.
+    Merge {
+        /// The shards' output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Time the dynamics of a model in-process on random states; prints JSON of median ns/call.
     BenchDynamics {
@@ -213,6 +255,28 @@ fn main() -> ExitCode {
                 gif_frames,
             },
         ),
+        Command::Sweep {
+            campaign,
+            out,
+            jobs,
+            shard,
+            only,
+            quiet,
+            controller,
+            keep_timeseries,
+            allow_large,
+        } => sweep::sweep(&sweep::Sweep {
+            campaign,
+            out,
+            jobs,
+            shard,
+            only,
+            quiet,
+            controller,
+            keep_timeseries,
+            allow_large,
+        }),
+        Command::Merge { dirs, out, quiet } => sweep::merge_cmd(&dirs, &out, quiet),
         Command::BenchDynamics { model, tip, iters } => {
             detumble_io::urdf::load_chaser(&model, tip.as_deref())
                 .map_err(Failure::from)

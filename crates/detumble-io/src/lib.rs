@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod atomic;
+pub mod campaign;
 pub mod edit;
 pub mod error;
 pub mod inline_chaser;

@@ -16,6 +16,7 @@
 #![forbid(unsafe_code)]
 
 pub mod anim;
+pub mod campaign;
 pub mod plots;
 pub mod replay;
 pub mod scene;

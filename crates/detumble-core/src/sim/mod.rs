@@ -6,12 +6,14 @@
 
 mod guards;
 mod reduced_mass;
+mod sensor;
 mod simulation;
 pub mod stability;
 mod world;
 
 pub use guards::{GuardTrip, Guards, Residuals, Scales, relative};
 pub use reduced_mass::reduced_mass_along_normal;
+pub use sensor::{NoiseLevels, NoiseSensor};
 pub use simulation::{Halt, Observer, Sample, Sensor, SimSettings, Simulation, Stop};
 pub use world::{
     Accumulators, ContactSample, Observation, StepError, WorldData, WorldModel, WorldState,

@@ -182,28 +182,77 @@ pub fn run_with(
     extra: &mut [&mut dyn Observer],
 ) -> Result<RunResult, OutputError> {
     let name = controller.name().to_string();
-    let mut sim = Simulation::new(
+    let mut sim = simulation(sc, controller)?;
+    let telemetry = sim.telemetry_names().to_vec();
+    let mut log = CsvLog::start(out, sc.model.chaser.n(), &telemetry)?;
+    let mut mon = monitor(sc, &sim, params);
+    let started = Instant::now();
+    let stop = sim.run(&mut [&mut log, &mut mon, &mut Chain(extra)]);
+    let logged = log.finish(true);
+    let wall = started.elapsed().as_secs_f64();
+    logged?;
+    let summary = conclude(sc, &sim, &name, params, &stop, &mut mon, wall);
+    write_atomic(&out.file("summary.json")?, &summary.to_json())?;
+    Ok(RunResult {
+        summary,
+        out_dir: out.path(),
+        monitor: mon,
+    })
+}
+
+/// [`run_with`] without files (a campaign's run): the same simulation, checks and summary
+/// (its `wall_time_s` without a CSV writer to drain), nothing written.
+pub fn run_detached(
+    sc: &Scenario,
+    controller: Box<dyn Controller>,
+    params: Option<&HybridParams>,
+    extra: &mut [&mut dyn Observer],
+) -> Result<(Summary, Monitor), OutputError> {
+    let name = controller.name().to_string();
+    let mut sim = simulation(sc, controller)?;
+    let mut mon = monitor(sc, &sim, params);
+    let started = Instant::now();
+    let stop = sim.run(&mut [&mut mon, &mut Chain(extra)]);
+    let wall = started.elapsed().as_secs_f64();
+    let summary = conclude(sc, &sim, &name, params, &stop, &mut mon, wall);
+    Ok((summary, mon))
+}
+
+/// The simulation of a run: the scenario's world under `controller`, with the delay and the
+/// sensor of its `[uncertainty]` (the plant exact).
+fn simulation(sc: &Scenario, controller: Box<dyn Controller>) -> Result<Simulation, OutputError> {
+    let sim = Simulation::new(
         sc.model.clone(),
         sc.initial.clone(),
         controller,
         sc.settings.clone(),
     )
     .map_err(|e| OutputError::Controller(format!("{}: {e}", sc.file)))?;
-    let telemetry = sim.telemetry_names().to_vec();
-    let mut log = CsvLog::start(out, sc.model.chaser.n(), &telemetry)?;
-    let mut mon = Monitor::new(
+    Ok(sc.uncertainty.apply(sim))
+}
+
+fn monitor(sc: &Scenario, sim: &Simulation, params: Option<&HybridParams>) -> Monitor {
+    Monitor::new(
         sim.state(),
         sim.observation(),
         sc.task_frame(),
         params.is_some(),
-        &telemetry,
-    );
-    let started = Instant::now();
-    let stop = sim.run(&mut [&mut log, &mut mon, &mut Chain(extra)]);
-    let logged = log.finish(true);
-    let wall = started.elapsed().as_secs_f64();
-    logged?;
-    let run_end = match &stop {
+        sim.telemetry_names(),
+    )
+}
+
+/// The summary of a run that has stopped with `stop`.
+fn conclude(
+    sc: &Scenario,
+    sim: &Simulation,
+    name: &str,
+    params: Option<&HybridParams>,
+    stop: &Stop,
+    mon: &mut Monitor,
+    wall: f64,
+) -> Summary {
+    let telemetry = sim.telemetry_names();
+    let run_end = match stop {
         Stop::Halted(h) => RunEnd::Invalid(format!("{h}; likely cause: {}", sc.likely_cause())),
         Stop::Observer => RunEnd::Interrupted,
         Stop::Completed => RunEnd::Completed,
@@ -219,24 +268,18 @@ pub fn run_with(
             ));
         }
     }
-    let summary = summary::build(
+    summary::build(
         &RunFacts {
             scenario: sc,
-            controller: &name,
+            controller: name,
             params,
             end: sim.end(),
             run_end,
             last: sim.state(),
             wall,
-            telemetry: &telemetry,
+            telemetry,
             warnings,
         },
-        &mon,
-    );
-    write_atomic(&out.file("summary.json")?, &summary.to_json())?;
-    Ok(RunResult {
-        summary,
-        out_dir: out.path(),
-        monitor: mon,
-    })
+        mon,
+    )
 }

@@ -220,6 +220,9 @@ pub(super) fn build(
         log_every,
         guards: Some(s.guards.clone()),
     };
+    f.uncertainty
+        .validate(settings.control_period())
+        .map_err(|(key, reason)| err(&key, reason))?;
     let name = f.name.clone().unwrap_or_else(|| default_name.to_string());
     Ok(Scenario {
         name,
@@ -242,6 +245,7 @@ pub(super) fn build(
         },
         settings,
         controller: f.controller,
+        uncertainty: f.uncertainty,
         contact_note,
         warnings: Vec::new(),
     })

@@ -15,6 +15,9 @@ pub(super) struct File {
     pub(super) contact: super::contact::ContactSec,
     pub(super) sim: SimSec,
     pub(super) controller: ControllerConfig,
+    /// What the controller believes and senses; absent: perfect knowledge.
+    #[serde(default)]
+    pub(super) uncertainty: super::uncertainty::Uncertainty,
 }
 
 #[derive(Debug, Deserialize)]

@@ -12,9 +12,11 @@ mod contact;
 mod file;
 pub mod physics;
 pub mod ranges;
+pub mod uncertainty;
 
 pub use contact::ContactNote;
 pub use detumble_core::control::ControllerKind;
+pub use uncertainty::Uncertainty;
 
 use crate::error::LoadError;
 use detumble_core::control::config::TaskMode;
@@ -78,6 +80,9 @@ pub struct Scenario {
     pub settings: SimSettings,
     /// The `[controller]` section.
     pub controller: ControllerConfig,
+    /// The `[uncertainty]` section: what the controller believes and senses (the plant stays
+    /// exact). Applied by [`Scenario::build_controller`] and by the runs of `crate::run`.
+    pub uncertainty: Uncertainty,
     /// How the contact damping was obtained (for the summary).
     pub contact_note: ContactNote,
     /// Accuracy concerns found at load (a coarse contact step), for the summary and stderr.
@@ -85,16 +90,17 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The built-in controller `kind` with this scenario's settings, for its world. Errors
-    /// name the scenario file and the key (`controller.task`, ...).
+    /// The built-in controller `kind` with this scenario's settings, for its world as the
+    /// controller believes it (`[uncertainty]`). Errors name the scenario file and the key
+    /// (`controller.task`, ...).
     pub fn build_controller(&self, kind: ControllerKind) -> Result<BuiltController, LoadError> {
         let cfg = ControllerConfig {
             kind,
-            ..self.controller.clone()
+            ..self.uncertainty.believed_controller(&self.controller)
         };
         build_controller(
             &cfg,
-            &self.model,
+            &self.uncertainty.believed_world(&self.model),
             &self.initial,
             self.settings.control_period(),
         )
