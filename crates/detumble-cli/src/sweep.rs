@@ -140,7 +140,7 @@ fn outputs(view: &OutView<'_>, info: &CampaignInfo, table: &Table) -> Result<Sta
 fn print_success(stats: &Stats) {
     let r = &stats.overall;
     println!(
-        "success (finished): {}/{} = {} (95 % Wilson interval)",
+        "success: {}/{} = {} (95 % Wilson interval)",
         r.k,
         r.n,
         r.text()

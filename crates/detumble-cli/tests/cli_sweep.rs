@@ -42,16 +42,20 @@ fn a_sweep_writes_every_output_and_the_same_table_for_any_jobs() {
     let lines: Vec<&str> = a.lines().collect();
     assert_eq!(lines.len(), 5, "{a}");
     assert!(lines[0].starts_with(
-        "index,seed,uncertainty.delay_s,uncertainty.target_inertia_error,outcome,reason,spin_ratio"
+        "index,seed,uncertainty.delay_s,uncertainty.target_inertia_error,outcome,reason,success,spin_ratio"
     ));
     assert!(lines[0].ends_with("energy_balance_rel,wall_time_s"));
     // Cell-major: runs 0-1 without delay finish, runs 2-3 with 20 ms abort, each a row with
     // its reason.
     assert!(
-        lines[1].starts_with("0,") && lines[1].contains(",0.0,") && lines[1].contains(",finished,")
+        lines[1].starts_with("0,")
+            && lines[1].contains(",0.0,")
+            && lines[1].contains(",finished,,true,")
     );
     assert!(
-        lines[4].starts_with("3,") && lines[4].contains(",0.02,") && lines[4].contains(",aborted,")
+        lines[4].starts_with("3,")
+            && lines[4].contains(",0.02,")
+            && lines[4].contains(",aborted,joint 1 torque")
     );
     for f in [
         "results.parquet",
@@ -67,7 +71,7 @@ fn a_sweep_writes_every_output_and_the_same_table_for_any_jobs() {
     assert!(!one.join("runs").exists(), "no per-run files unless asked");
     let summary = std::fs::read_to_string(one.join("summary.txt")).unwrap();
     assert!(
-        summary.contains("success (outcome finished): 2/4"),
+        summary.contains("success (finished, spin ratio <= 0.01): 2/4"),
         "{summary}"
     );
     assert!(summary.contains("uncertainty.delay_s (grid)"), "{summary}");
@@ -246,4 +250,41 @@ fn bad_campaigns_are_refused_before_any_run_naming_file_and_key() {
     assert_input_error(&r, "command line", &["--only", "0..3"]);
     let r = detumble(&["sweep", QUICK, "--out", &o, "--controller", "bang_bang"]);
     assert_input_error(&r, "command line", &["--controller"]);
+}
+
+/// `deploy/slurm_sweep.sh` as Slurm would run it: two array tasks (separate processes, the
+/// environment Slurm gives them), then the merge step.
+#[test]
+fn the_slurm_script_runs_shards_and_merges_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("slurm");
+    let bin = Path::new(env!("CARGO_BIN_EXE_detumble"))
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let script = root().join("deploy/slurm_sweep.sh");
+    let task = |env: &[(&str, &str)]| {
+        let r = Command::new("bash")
+            .arg(&script)
+            .arg(QUICK)
+            .arg(&out)
+            .env("PATH", &path)
+            .envs(env.iter().copied())
+            .current_dir(root())
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    };
+    for i in ["0", "1"] {
+        task(&[("SLURM_ARRAY_TASK_ID", i), ("SLURM_ARRAY_TASK_COUNT", "2")]);
+    }
+    task(&[("MERGE", "1")]);
+    let merged = std::fs::read_to_string(out.join("merged/results.csv")).unwrap();
+    let all = sweep(&dir.path().join("all"), &[]);
+    assert_eq!(without_wall(&merged), without_wall(&all));
 }

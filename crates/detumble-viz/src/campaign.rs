@@ -123,7 +123,7 @@ fn success_vs_key<DB: DrawingBackend>(
         .map_err(err)?;
     c.configure_mesh()
         .x_desc(elide(&k.key, MAX_LABEL))
-        .y_desc("success (outcome finished), %")
+        .y_desc("success, %")
         .x_labels(n.min(12))
         .x_label_formatter(&|v| category(&labels, *v))
         .label_style((FONT, 18))
@@ -248,7 +248,7 @@ fn spin_histogram<DB: DrawingBackend>(
             .map(|(x, ok, _)| rect(*x, 0.0, f64::from(*ok), GOOD)),
     )
     .map_err(err)?
-    .label("success (finished)")
+    .label("success")
     .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], GOOD.filled()));
     c.draw_series(
         bins.iter()
@@ -298,10 +298,7 @@ fn success_map<DB: DrawingBackend>(
     let xl: Vec<String> = kx.groups.iter().map(|g| g.label.clone()).collect();
     let yl: Vec<String> = ky.groups.iter().map(|g| g.label.clone()).collect();
     let mut c = ChartBuilder::on(&root)
-        .caption(
-            "success rate (outcome finished): successes / runs",
-            (FONT, 26),
-        )
+        .caption("success rate: successes / runs", (FONT, 26))
         .margin(18)
         .x_label_area_size(60)
         .y_label_area_size(190)

@@ -1,5 +1,5 @@
 //! The campaign file: `name`, `scenario` (relative to the campaign file), `runs` per grid cell,
-//! `seed`, and `[vary]`: dotted scenario key paths, each with a distribution (`uniform`,
+//! `seed`, `success_spin_ratio` (what counts as a success), and `[vary]`: dotted scenario key paths, each with a distribution (`uniform`,
 //! `normal` with an optional `truncate`, or `grid`), kept in file order. Every distribution is
 //! checked against the key's valid range before anything is sampled ([`bounds`]: the
 //! scenario's range table, and the `[uncertainty]` keys' own bounds).
@@ -124,8 +124,18 @@ struct CampaignSec {
     runs: i64,
     #[serde(default)]
     seed: i64,
+    #[serde(default = "default_success")]
+    success_spin_ratio: f64,
     #[serde(default)]
     vary: toml::Table,
+}
+
+/// A run succeeds when its controller reports FINISHED with at most this fraction of the
+/// initial spin truly left (a controller fooled by its sensors into stopping early fails).
+pub const DEFAULT_SUCCESS_SPIN_RATIO: f64 = 0.01;
+
+fn default_success() -> f64 {
+    DEFAULT_SUCCESS_SPIN_RATIO
 }
 
 fn one() -> i64 {
@@ -143,6 +153,8 @@ pub struct CampaignDef {
     pub runs: u64,
     /// Campaign seed.
     pub seed: u64,
+    /// Success: outcome `finished` and a final spin ratio at most this.
+    pub success_spin_ratio: f64,
     /// The varied keys, in file order.
     pub vary: Vec<Vary>,
 }
@@ -300,6 +312,12 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<CampaignDef, LoadErro
     if sec.runs < 1 {
         return Err(field("runs", format!("must be >= 1 (got {})", sec.runs)));
     }
+    if !(sec.success_spin_ratio > 0.0 && sec.success_spin_ratio <= 1.0) {
+        return Err(field(
+            "success_spin_ratio",
+            format!("must be in (0, 1] (got {})", sec.success_spin_ratio),
+        ));
+    }
     if sec.seed < 0 {
         return Err(field("seed", format!("must be >= 0 (got {})", sec.seed)));
     }
@@ -337,6 +355,7 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<CampaignDef, LoadErro
         scenario: sec.scenario,
         runs: sec.runs as u64,
         seed: sec.seed as u64,
+        success_spin_ratio: sec.success_spin_ratio,
         vary,
     })
 }

@@ -8,7 +8,7 @@
 
 use super::file::{CampaignDef, Dist};
 use super::sample::Realised;
-use crate::run::Summary;
+use crate::run::{Outcome, Summary};
 use serde::{Deserialize, Serialize};
 
 /// `campaign.json`'s `format`.
@@ -105,9 +105,10 @@ impl Cell {
 }
 
 /// The measures of a run, after the varied keys.
-pub const RESULT_COLUMNS: [(&str, ColKind); 13] = [
+pub const RESULT_COLUMNS: [(&str, ColKind); 14] = [
     ("outcome", ColKind::Text),
     ("reason", ColKind::Text),
+    ("success", ColKind::Bool),
     ("spin_ratio", ColKind::Float),
     ("counter_rotating", ColKind::Bool),
     ("peak_contact_force_n", ColKind::Float),
@@ -180,9 +181,12 @@ fn key_cells(def: &CampaignDef, r: &Realised) -> Vec<Cell> {
 pub fn row(def: &CampaignDef, r: &Realised, s: &Summary) -> Vec<Cell> {
     let mut out = key_cells(def, r);
     let reason = s.abort_reason.clone().or_else(|| s.invalid_reason.clone());
+    let success =
+        s.outcome == Outcome::Finished && s.spin_ratio.is_some_and(|x| x <= def.success_spin_ratio);
     out.extend([
         Cell::Text(s.outcome.name().into()),
         reason.map_or(Cell::Null, Cell::Text),
+        Cell::Bool(success),
         Cell::opt(s.spin_ratio),
         Cell::Bool(s.counter_rotating()),
         Cell::float(s.peak_contact_force_n),
@@ -203,7 +207,8 @@ pub fn failed_row(def: &CampaignDef, r: &Realised, outcome: &str, reason: String
     let mut out = key_cells(def, r);
     out.push(Cell::Text(outcome.into()));
     out.push(Cell::Text(reason));
-    out.extend(measures().skip(2).map(|_| Cell::Null));
+    out.push(Cell::Bool(false));
+    out.extend(measures().skip(3).map(|_| Cell::Null));
     out
 }
 
@@ -262,10 +267,11 @@ impl Table {
         self.columns.iter().position(|c| c.name == name)
     }
 
-    /// Whether row `r` is a success (outcome `finished`).
+    /// Whether row `r` is a success (its `success` column: outcome `finished` with at most
+    /// the campaign's `success_spin_ratio` of the spin left).
     pub fn success(&self, r: &[Cell]) -> bool {
-        self.col("outcome")
-            .is_some_and(|i| r[i] == Cell::Text("finished".into()))
+        self.col("success")
+            .is_some_and(|i| r[i] == Cell::Bool(true))
     }
 
     /// `results.csv`.

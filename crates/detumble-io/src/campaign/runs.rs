@@ -119,7 +119,8 @@ pub fn run_all(
         .num_threads(opts.jobs)
         .build()
         .map_err(|e| OutputError::Controller(format!("--jobs: {e}")))?;
-    let success_col = c.def.vary.len() + 2;
+    // index, seed, the varied keys, outcome, reason, success.
+    let success_col = c.def.vary.len() + 4;
     let started = Instant::now();
     let out: Vec<Result<Option<Vec<Cell>>, OutputError>> = pool.install(|| {
         indices
@@ -129,7 +130,7 @@ pub fn run_all(
             .map(|&k| {
                 let r = one(c, k, opts);
                 if let Ok(Some(row)) = &r {
-                    done(row[success_col] == Cell::Text("finished".into()));
+                    done(row[success_col] == Cell::Bool(true));
                 }
                 r
             })

@@ -1,4 +1,5 @@
-//! What a campaign's table says: the success rate (outcome `finished`) overall, per value of
+//! What a campaign's table says: the success rate (outcome `finished` with at most the
+//! campaign's `success_spin_ratio` of the spin truly left) overall, per value of
 //! each grid key and per bin of each random key, with 95 % Wilson score intervals and the
 //! median spin ratio, and a success map over two keys ([`Stats`]); `summary.txt` is its text
 //! ([`summary_text`]), the campaign plots draw the same numbers.
@@ -345,7 +346,8 @@ pub fn summary_text(info: &CampaignInfo, s: &Stats) -> String {
         info.hash
     );
     out.push_str(&format!(
-        "success (outcome finished): {}/{} = {} (95 % Wilson interval)\n",
+        "success (finished, spin ratio <= {}): {}/{} = {} (95 % Wilson interval)\n",
+        info.campaign.success_spin_ratio,
         s.overall.k,
         s.overall.n,
         s.overall.text()
