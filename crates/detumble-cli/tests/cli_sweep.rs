@@ -288,3 +288,29 @@ fn the_slurm_script_runs_shards_and_merges_them() {
     let all = sweep(&dir.path().join("all"), &[]);
     assert_eq!(without_wall(&merged), without_wall(&all));
 }
+
+/// A run whose own invariants break (a momentum tolerance no RK4 step meets) is a row with
+/// outcome `invalid` and the guard's reason; the campaign goes on and exits 0.
+#[test]
+fn an_invalid_run_is_a_row_not_a_failed_campaign() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = root().join("scenarios/planar_detumble.toml");
+    let f = write(
+        dir.path(),
+        "guards.toml",
+        &format!(
+            "scenario = {:?}\n[vary]\n\"sim.guards.momentum_rel\" = {{ grid = [1e-30, 1e-8] }}\n",
+            scenario.display().to_string()
+        ),
+    );
+    let out = dir.path().join("out");
+    let r = detumble(&["sweep", &f, "--out", &out.display().to_string(), "--quiet"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert!(
+        rows[1].contains(",invalid,") && rows[1].contains("momentum residual"),
+        "{csv}"
+    );
+    assert!(rows[2].contains(",finished,,true,"), "{csv}");
+}

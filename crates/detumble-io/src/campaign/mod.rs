@@ -1,5 +1,5 @@
 //! Robustness campaigns (`detumble sweep`): one scenario run many times with varied keys
-//! ([`file`]: the campaign file; [`sample`]: which parameters run K gets), every realised run
+//! ([`mod@file`]: the campaign file; [`sample`]: which parameters run K gets), every realised run
 //! validated before the first starts ([`Campaign::validate`]), the runs on a thread pool
 //! ([`runs`]), one results row each ([`results`]: `results.csv`, `results.parquet`,
 //! `campaign.json`), success rates with Wilson intervals ([`summary`]), and shards joined
