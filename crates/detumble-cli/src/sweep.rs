@@ -239,8 +239,9 @@ pub(crate) fn sweep(a: &Sweep) -> Result<(), Failure> {
         );
         print_success(&stats);
         println!(
-            "outputs: {} (results.csv, campaign.json, summary.txt, plots/)",
-            a.out.display()
+            "outputs: {} ({}, plots/)",
+            a.out.display(),
+            detumble_io::campaign::table_files().join(", ")
         );
     }
     if done.interrupted {

@@ -125,7 +125,7 @@ impl Campaign {
         let sc_path: PathBuf = dir.join(&def.scenario);
         let scenario_file = sc_path.display().to_string();
         // The scenario on its own first: its own errors are its file's.
-        let base = load_scenario(&sc_path).map_err(|e| match e {
+        load_scenario(&sc_path).map_err(|e| match e {
             LoadError::Read { reason, .. } => {
                 field(&file, "scenario", format!("{scenario_file}: {reason}"))
             }
@@ -168,7 +168,6 @@ impl Campaign {
         ];
         parts.extend(texts.iter().map(String::as_str));
         let hash = fnv1a(&parts);
-        drop(base);
         Ok(Self {
             plan: Plan::new(&def),
             def,
