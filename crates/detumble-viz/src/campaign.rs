@@ -261,7 +261,7 @@ fn spin_histogram<DB: DrawingBackend>(
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.4))
         .label_font((FONT, 18))
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(SeriesLabelPosition::UpperMiddle)
         .draw()
         .map_err(err)?;
     root.present().map_err(err)
