@@ -1,0 +1,127 @@
+"""`detumble.run` against `detumble run`: summaries, every CSV column, the files of `out=`."""
+
+from __future__ import annotations
+
+import pathlib
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import detumble
+from conftest import (
+    PLANAR,
+    SCENARIOS,
+    assert_columns_identical,
+    cli_run,
+    read_csv,
+    read_summary,
+    without_timing,
+)
+
+
+@pytest.fixture(scope="module")
+def cli_runs(cli: pathlib.Path, tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """The CLI's run directories: planar under every compared controller, passive_impact."""
+    base = tmp_path_factory.mktemp("cli")
+    runs = {}
+    for c in ["hybrid", "pid", "impedance", "none", "joint_hold"]:
+        runs[("planar", c)] = cli_run(cli, PLANAR, base / f"planar-{c}", c)
+    runs[("passive", None)] = cli_run(cli, SCENARIOS / "passive_impact.toml", base / "passive")
+    return runs
+
+
+@pytest.mark.parametrize("controller", ["hybrid", "pid", "impedance", "none", "joint_hold"])
+def test_run_equals_cli(cli_runs: dict, controller: str) -> None:
+    want = cli_runs[("planar", controller)]
+    r = detumble.run(PLANAR, controller=controller)
+    assert r.out_dir is None
+    assert without_timing(r.summary) == without_timing(read_summary(want / "summary.json"))
+    assert r.summary["wall_time_s"] > 0 and r.summary["controller"] == controller
+    assert_columns_identical(r.timeseries, read_csv(want / "timeseries.csv"))
+    assert_columns_identical(r.diagnostics, read_csv(want / "diagnostics.csv"))
+
+
+def test_run_scenario_default_controller_equals_cli(cli_runs: dict) -> None:
+    want = cli_runs[("passive", None)]
+    r = detumble.run(detumble.load_scenario(SCENARIOS / "passive_impact.toml"))
+    assert r.summary["controller"] == "none"
+    assert without_timing(r.summary) == without_timing(read_summary(want / "summary.json"))
+    assert_columns_identical(r.timeseries, read_csv(want / "timeseries.csv"))
+
+
+def test_out_writes_every_file_of_the_cli(cli_runs: dict, tmp_path: pathlib.Path) -> None:
+    want = cli_runs[("planar", "hybrid")]
+    out = tmp_path / "py"
+    r = detumble.run(PLANAR, out=out)
+    assert r.out_dir == out
+    files = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
+    cli_files = sorted(str(p.relative_to(want)) for p in want.rglob("*") if p.is_file())
+    assert files == cli_files
+    for f in ["plots/spin.png", "animation.gif", "replay.html"]:
+        assert f in files
+    for f in ["timeseries.csv", "diagnostics.csv"]:
+        assert (out / f).read_bytes() == (want / f).read_bytes(), f
+    assert r.summary == read_summary(out / "summary.json")
+    assert_columns_identical(r.timeseries, read_csv(out / "timeseries.csv"))
+    # A second run into the same directory replaces the first (the claim's manifest).
+    detumble.run(PLANAR, controller="none", out=out)
+    assert read_summary(out / "summary.json")["controller"] == "none"
+
+
+def test_out_refuses_a_foreign_directory(tmp_path: pathlib.Path) -> None:
+    (tmp_path / "thesis.tex").write_text("mine")
+    with pytest.raises(ValueError, match="out"):
+        detumble.run(PLANAR, out=tmp_path)
+    assert [p.name for p in tmp_path.iterdir()] == ["thesis.tex"]
+
+
+def test_bad_run_arguments() -> None:
+    with pytest.raises(ValueError, match="controller"):
+        detumble.run(PLANAR, controller="bogus")
+    with pytest.raises(TypeError, match="controller"):
+        detumble.run(PLANAR, controller=42)  # type: ignore[arg-type]
+    with pytest.raises(FileNotFoundError):
+        detumble.run(PLANAR.with_name("missing.toml"))
+    # A controller the scenario cannot support (no [controller.task]).
+    with pytest.raises(ValueError, match="task"):
+        detumble.run(SCENARIOS / "passive_impact.toml", controller="hybrid")
+
+
+def test_to_pandas() -> None:
+    pandas = pytest.importorskip("pandas")
+    r = detumble.run(SCENARIOS / "passive_impact.toml")
+    df = r.to_pandas()
+    assert isinstance(df, pandas.DataFrame)
+    assert list(df.columns) == list(r.timeseries)
+    np.testing.assert_array_equal(df["t_s"].to_numpy(), r.timeseries["t_s"])
+    assert list(r.to_pandas("diagnostics").columns) == list(r.diagnostics)
+    with pytest.raises(ValueError, match="which"):
+        r.to_pandas("bogus")
+
+
+def test_the_gil_is_released_during_a_run() -> None:
+    """Python threads keep running while `run` simulates (no pause as long as the run)."""
+    sc = detumble.load_scenario(PLANAR).with_({"sim.duration_s": 60.0, "sim.log_every": 50})
+    done = threading.Event()
+    box: dict = {}
+
+    def work() -> None:
+        box["r"] = detumble.run(sc, controller="none")
+        done.set()
+
+    t = threading.Thread(target=work)
+    start = time.perf_counter()
+    t.start()
+    last, gap, ticks = time.perf_counter(), 0.0, 0
+    while not done.is_set():
+        now = time.perf_counter()
+        gap, last, ticks = max(gap, now - last), now, ticks + 1
+        time.sleep(0.001)
+    t.join()
+    took = time.perf_counter() - start
+    assert box["r"].outcome == "timeout"
+    assert took > 0.2, "the run is too short to tell"
+    assert gap < max(0.1, took / 3), f"the main thread stalled {gap:.3f} s of a {took:.3f} s run"
+    assert ticks > 20

@@ -1,0 +1,116 @@
+"""`load_scenario`, the `Scenario` mapping and `Scenario.with_` edits (the campaign paths)."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+import detumble
+from conftest import MODELS, PLANAR, SCENARIOS, cli_run, read_csv, read_summary, without_timing
+
+
+def test_mapping_view() -> None:
+    sc = detumble.load_scenario(PLANAR)
+    assert isinstance(sc, detumble.Scenario)
+    assert set(sc) == {"name", "chaser", "target", "contact", "sim", "controller"}
+    assert len(sc) == 6
+    assert sc["name"] == "planar_detumble"
+    assert sc["sim"]["dt_s"] == 1.0e-3
+    assert sc["target"]["initial"]["omega_deg_s"] == [0.0, 0.0, 5.0]
+    assert sc["target.initial.omega_deg_s[2]"] == 5.0
+    assert sc["controller.push.f_max_n"] == 2.0
+    assert sc.get("nothing") is None and "sim" in sc and "sim.dt_s" not in list(sc)
+    with pytest.raises(KeyError):
+        sc["sim.nothing"]
+    with pytest.raises(KeyError):
+        sc["target.initial.omega_deg_s[7]"]
+    # Values are copies: the scenario cannot be changed through them.
+    sc["sim"]["dt_s"] = 1.0
+    assert sc["sim"]["dt_s"] == 1.0e-3
+    assert sc.to_dict()["chaser"]["tip"] == "tip"
+
+
+def test_resolved_attributes() -> None:
+    sc = detumble.load_scenario(str(PLANAR))
+    assert sc.name == "planar_detumble"
+    assert sc.path == PLANAR
+    assert sc.controller == "hybrid"
+    assert sc.dt_s == 1e-3 and sc.duration_s == 12.0 and sc.control_period_s == 1e-3
+    assert sc.steps == 12000 and sc.log_every == 1
+    assert sc.n_joints == 3 and sc.joint_names == ["joint1", "joint2", "joint3"]
+    assert sc.edits == [] and sc.warnings == []
+
+
+def test_with_returns_an_edited_copy() -> None:
+    sc = detumble.load_scenario(PLANAR)
+    ed = sc.with_({"target.initial.omega_deg_s[2]": 3.0, "sim.duration_s": 4})
+    assert ed["target.initial.omega_deg_s"] == [0.0, 0.0, 3.0]
+    assert ed.duration_s == 4.0 and ed.steps == 4000
+    assert sc["target.initial.omega_deg_s[2]"] == 5.0 and sc.duration_s == 12.0
+    assert ed.edits == [("target.initial.omega_deg_s[2]", 3.0), ("sim.duration_s", 4)]
+    # Edits add up; an alternative form replaces the other (omega_rad_s drops omega_deg_s).
+    ed2 = ed.with_({"target.initial.omega_rad_s": np.array([0.0, 0.0, 0.05])})
+    assert "omega_deg_s" not in ed2["target"]["initial"]
+    assert ed2["target.initial.omega_rad_s"] == [0.0, 0.0, 0.05]
+    assert ed2.duration_s == 4.0
+
+
+def test_edited_run_equals_cli_on_the_edited_file(cli: pathlib.Path, tmp_path: pathlib.Path) -> None:
+    """`with_` edits mean what the same values written into the file mean."""
+    text = PLANAR.read_text()
+    for old, new in [
+        ("omega_deg_s = [0.0, 0.0, 5.0]", "omega_deg_s = [0.0, 0.0, 3.0]"),
+        ("duration_s = 12.0", "duration_s = 5.0"),
+        ("f_max_n = 2.0", "f_max_n = 1.5"),
+        ('"../models/', f'"{MODELS}/'),
+    ]:
+        assert old in text
+        text = text.replace(old, new)
+    edited = tmp_path / "planar_detumble.toml"
+    edited.write_text(text)
+    out = cli_run(cli, edited, tmp_path / "cli")
+    sc = detumble.load_scenario(PLANAR).with_(
+        {"target.initial.omega_deg_s[2]": 3.0, "sim.duration_s": 5.0, "controller.push.f_max_n": 1.5}
+    )
+    r = detumble.run(sc)
+    want = without_timing(read_summary(out / "summary.json"))
+    assert without_timing(r.summary) == want
+    np.testing.assert_array_equal(r.timeseries["omega_t_w_z_rad_s"], read_csv(out / "timeseries.csv")["omega_t_w_z_rad_s"])
+
+
+@pytest.mark.parametrize(
+    "edits,key",
+    [
+        ({"target.initial.omega_deg_s[5]": 1.0}, "target.initial.omega_deg_s[5]"),
+        ({"sim.dt_s": float("nan")}, "sim.dt_s"),
+        ({"contact.stiffness_n_m": float("inf")}, "contact.stiffness_n_m"),
+        ({"sim.dt_s": -1.0}, "sim.dt_s"),
+        ({"sim.bogus_key": 1.0}, "sim.bogus_key"),
+        ({"target.initial.omega_deg_s": [0.0, float("nan"), 1.0]}, "target.initial.omega_deg_s"),
+        ({"sim..dt_s": 1.0}, "sim..dt_s"),
+        ({"sim.dt_s": None}, "sim.dt_s"),
+        ({"target.initial.v_w_m_s[0]": 1.0}, "target.initial.v_w_m_s[0]"),
+    ],
+)
+def test_bad_edits_name_the_key(edits: dict, key: str) -> None:
+    sc = detumble.load_scenario(PLANAR)
+    with pytest.raises(ValueError) as e:
+        sc.with_(edits)
+    assert key in str(e.value), str(e.value)
+
+
+def test_load_errors(tmp_path: pathlib.Path) -> None:
+    with pytest.raises(FileNotFoundError):
+        detumble.load_scenario(tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text(PLANAR.read_text().replace("dt_s = 1.0e-3", "dt_s = 1.0e-3\nspeed = 3"))
+    with pytest.raises(ValueError, match="speed"):
+        detumble.load_scenario(bad)
+
+
+def test_inline_scenario_loads() -> None:
+    sc = detumble.load_scenario(SCENARIOS / "passive_impact_inline.toml")
+    assert sc.n_joints == 3 and math.isfinite(sc.duration_s)
