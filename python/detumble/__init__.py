@@ -19,7 +19,6 @@ from __future__ import annotations
 import copy
 import os
 import pathlib
-import sys
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
@@ -28,13 +27,7 @@ import numpy as np
 from . import _detumble
 from ._detumble import Model
 
-if sys.version_info >= (3, 11):
-    from typing import NotRequired, TypedDict
-else:  # pragma: no cover - the typing of older Pythons
-    from typing import TypedDict
-
-    if TYPE_CHECKING:
-        from typing_extensions import NotRequired
+from typing import TypedDict
 
 if TYPE_CHECKING:
     import pandas  # type: ignore[import-untyped,import-not-found,unused-ignore]
@@ -161,15 +154,24 @@ class Scenario(Mapping):  # type: ignore[type-arg]
         edits = f", edits={len(self._raw.edits)}" if self._raw.edits else ""
         return f"Scenario(name={self.name!r}, path={str(self.path)!r}{edits})"
 
-    def with_(self, edits: Mapping[str, Any]) -> "Scenario":
+    def __reduce__(self) -> Tuple[Any, Tuple[str, List[Tuple[str, Any]]]]:
+        # Pickled as its file (absolute) and edits: Ray and multiprocessing can ship it.
+        return (_rebuild, (os.path.abspath(self.path), self.edits))
+
+    def with_(self, edits: Union[Mapping[str, Any], Sequence[Tuple[str, Any]]]) -> "Scenario":
         """A copy with ``edits`` applied: dotted key path -> value, the paths of campaigns
         (``{"target.initial.omega_deg_s[2]": 3.0, "contact.stiffness_n_m": 2.0e4}``).
         Setting one form of a value removes its alternatives (``omega_deg_s`` replaces
         ``omega_rad_s``). The copy is loaded and validated again.
 
         Raises ``ValueError`` naming the key (an unknown key, a bad value, a non-finite
-        number, an index past the end of an array)."""
-        return Scenario(self._raw.with_(dict(edits)))
+        number, an index past the end of an array). A sequence of (key, value) pairs is
+        applied in its order."""
+        if isinstance(edits, Mapping):
+            edits = dict(edits)
+        else:
+            edits = [(k, v) for k, v in edits]
+        return Scenario(self._raw.with_(edits))
 
     def to_dict(self) -> Dict[str, Any]:
         """The document as a new dict."""
@@ -242,6 +244,12 @@ def load_scenario(path: PathLike) -> Scenario:
     Raises ``FileNotFoundError`` for a missing file and ``ValueError`` (the message of
     ``detumble run``: file, line or key, reason) for a bad one."""
     return Scenario(_detumble.load_scenario(os.fspath(path)))
+
+
+def _rebuild(path: str, edits: List[Tuple[str, Any]]) -> Scenario:
+    """A pickled :class:`Scenario` loaded again."""
+    sc = load_scenario(path)
+    return sc.with_(edits) if edits else sc
 
 
 class Result:

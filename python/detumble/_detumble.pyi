@@ -59,7 +59,7 @@ class Model:
 class RawScenario:
     """A loaded, validated scenario (wrapped by ``detumble.Scenario``)."""
 
-    def with_(self, edits: Dict[str, Any]) -> RawScenario:
+    def with_(self, edits: Union[Dict[str, Any], List[Tuple[str, Any]]]) -> RawScenario:
         """A copy with dotted-path edits applied and validated again."""
     def document(self) -> Dict[str, Any]:
         """The TOML document with the edits applied."""

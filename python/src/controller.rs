@@ -15,6 +15,7 @@ use std::collections::HashMap;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
+use std::time::{Duration, Instant};
 
 /// What a run and its controller share: the first Python exception (from the callable, a bad
 /// command, or a KeyboardInterrupt) and whether there is one.
@@ -47,17 +48,35 @@ impl Shared {
     }
 }
 
-/// Ends the run (outcome `interrupted`) on the step after an error was kept, and every
-/// `every` steps checks for Ctrl-C (`PyErr_CheckSignals`, which runs the Python signal
-/// handlers: a KeyboardInterrupt is kept like any error).
+/// Ends the run (outcome `interrupted`) on the step after an error was kept, and, on the
+/// main thread (the only one Python delivers signals to), checks for Ctrl-C every
+/// [`SIGNAL_PERIOD`] (`PyErr_CheckSignals`, which runs the Python signal handlers: a
+/// KeyboardInterrupt is kept like any error). It takes the GIL only for those checks, so
+/// other Python threads slow a run down at most that often.
 pub struct Stop {
-    pub shared: Arc<Shared>,
-    pub every: u64,
+    shared: Arc<Shared>,
+    signals: bool,
+    last: Instant,
+}
+
+/// How often a run on the main thread checks for Ctrl-C.
+pub const SIGNAL_PERIOD: Duration = Duration::from_millis(50);
+
+impl Stop {
+    /// A stop for a run started on the main thread (`signals`) or another one.
+    pub fn new(shared: Arc<Shared>, signals: bool) -> Self {
+        Self {
+            shared,
+            signals,
+            last: Instant::now(),
+        }
+    }
 }
 
 impl Observer for Stop {
     fn observe(&mut self, x: &Sample<'_>) -> ControlFlow<()> {
-        if self.every > 0 && x.step % self.every == 0 && !self.shared.failed() {
+        if self.signals && x.step % 64 == 0 && self.last.elapsed() >= SIGNAL_PERIOD {
+            self.last = Instant::now();
             if let Err(e) = Python::attach(|py| py.check_signals()) {
                 self.shared.fail(e);
             }

@@ -16,9 +16,6 @@ use pyo3::types::{PyDict, PyList};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Steps between two checks for Ctrl-C (a few hundred microseconds of simulation).
-const SIGNAL_EVERY: u64 = 1000;
-
 /// A CSV column: numbers, or text (the `phase` column).
 enum Column {
     Numbers(Vec<f64>),
@@ -198,10 +195,11 @@ pub fn run<'py>(
     };
     sc.check_output_size(n_telemetry, false)
         .map_err(errors::load)?;
-    let mut stop = Stop {
-        shared: Arc::clone(&shared),
-        every: SIGNAL_EVERY,
-    };
+    let threading = py.import("threading")?;
+    let on_main = threading
+        .call_method0("current_thread")?
+        .is(&threading.call_method0("main_thread")?);
+    let mut stop = Stop::new(Arc::clone(&shared), on_main);
     let done = match &out {
         Some(dir) => {
             let dir = dir.clone();

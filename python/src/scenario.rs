@@ -120,13 +120,19 @@ impl RawScenario {
     /// A copy with ``edits`` (dotted key path -> value) applied to the file's document, then
     /// loaded and validated again: the paths of campaigns, e.g.
     /// ``{"target.initial.omega_deg_s[2]": 3.0, "contact.stiffness_n_m": 2e4}``. Edits add to
-    /// the ones this scenario already has. Raises ``ValueError`` naming the key.
+    /// the ones this scenario already has; a list of (key, value) pairs is applied in its
+    /// order. Raises ``ValueError`` naming the key.
     fn with_(&self, py: Python<'_>, edits: &Bound<'_, PyAny>) -> PyResult<RawScenario> {
-        let d = edits
-            .cast::<PyDict>()
-            .map_err(|_| PyTypeError::new_err("edits must be a dict of dotted key -> value"))?;
+        let pairs: Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)> = match edits.cast::<PyDict>() {
+            Ok(d) => d.iter().collect(),
+            Err(_) => edits.extract().map_err(|_| {
+                PyTypeError::new_err(
+                    "edits must be a dict of dotted key -> value (or a list of such pairs)",
+                )
+            })?,
+        };
         let mut all = self.edits.clone();
-        for (k, v) in d.iter() {
+        for (k, v) in pairs {
             let key: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err("edit keys must be strings"))?;

@@ -103,7 +103,7 @@ def test_to_pandas() -> None:
 
 def test_the_gil_is_released_during_a_run() -> None:
     """Python threads keep running while `run` simulates (no pause as long as the run)."""
-    sc = detumble.load_scenario(PLANAR).with_({"sim.duration_s": 60.0, "sim.log_every": 50})
+    sc = detumble.load_scenario(PLANAR).with_({"sim.duration_s": 200.0, "sim.log_every": 50})
     done = threading.Event()
     box: dict = {}
 
@@ -122,6 +122,26 @@ def test_the_gil_is_released_during_a_run() -> None:
     t.join()
     took = time.perf_counter() - start
     assert box["r"].outcome == "timeout"
-    assert took > 0.2, "the run is too short to tell"
-    assert gap < max(0.1, took / 3), f"the main thread stalled {gap:.3f} s of a {took:.3f} s run"
+    assert took > 0.3, "the run is too short to tell"
+    # Holding the GIL would stall the main thread for the whole run.
+    assert gap < took / 3, f"the main thread stalled {gap:.3f} s of a {took:.3f} s run"
     assert ticks > 20
+
+
+def test_runs_in_threads_equal_the_main_threads() -> None:
+    """Runs on other threads (no signal checks there) give the same numbers, in parallel."""
+    sc = detumble.load_scenario(PLANAR).with_({"sim.duration_s": 4.0})
+    want = detumble.run(sc).summary
+    results: dict = {}
+
+    def work(i: int) -> None:
+        results[i] = detumble.run(sc, controller="hybrid" if i % 2 == 0 else (lambda m: [0.0, 0.0, 0.0])).summary
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert without_timing(results[0]) == without_timing(want) == without_timing(results[2])
+    assert results[1]["controller"] == results[3]["controller"] == "python"
+    assert without_timing(results[1]) == without_timing(results[3])

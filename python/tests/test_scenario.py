@@ -114,3 +114,22 @@ def test_load_errors(tmp_path: pathlib.Path) -> None:
 def test_inline_scenario_loads() -> None:
     sc = detumble.load_scenario(SCENARIOS / "passive_impact_inline.toml")
     assert sc.n_joints == 3 and math.isfinite(sc.duration_s)
+
+
+def test_pickles_as_its_file_and_edits() -> None:
+    import pickle
+
+    sc = detumble.load_scenario(PLANAR).with_([("sim.duration_s", 3.0), ("target.initial.omega_rad_s", [0.0, 0.0, 0.07])])
+    back = pickle.loads(pickle.dumps(sc))
+    assert back.to_dict() == sc.to_dict() and back.edits == sc.edits
+    assert back.duration_s == 3.0 and back.path == PLANAR
+    assert detumble.run(back).summary["spin_ratio"] == detumble.run(sc).summary["spin_ratio"]
+
+
+def test_list_edits_apply_in_order() -> None:
+    sc = detumble.load_scenario(PLANAR)
+    ed = sc.with_([("target.initial.omega_rad_s", [0.0, 0.0, 0.05]), ("target.initial.omega_deg_s", [0.0, 0.0, 4.0])])
+    assert "omega_rad_s" not in ed["target"]["initial"]
+    assert ed["target.initial.omega_deg_s[2]"] == 4.0
+    with pytest.raises(TypeError):
+        sc.with_(3)  # type: ignore[arg-type]
