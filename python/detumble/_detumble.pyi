@@ -3,13 +3,15 @@ its ``Scenario``, ``Result`` and ``run`` wrap what this module returns."""
 
 import os
 import pathlib
-from typing import Any, Callable, Dict, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union, final
 
 import numpy as np
 
+__all__ = ["Model", "RawScenario", "load_scenario", "run", "__version__", "BUILTIN_CONTROLLERS"]
 __version__: str
 BUILTIN_CONTROLLERS: List[str]
 
+@final
 class Model:
     """A chaser model: a base (the URDF's root link) carrying a serial arm of revolute and
     prismatic joints, optionally with an end tip. SI units; the base frame is the root
@@ -56,6 +58,7 @@ class Model:
         its CoM, N), ``N0`` (moment on the base, N m). ``ValueError`` naming the key for an
         unknown or missing key, a wrong length, a non-finite or out-of-range value."""
 
+@final
 class RawScenario:
     """A loaded, validated scenario (wrapped by ``detumble.Scenario``)."""
 

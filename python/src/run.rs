@@ -44,9 +44,11 @@ fn read_csv(path: &Path) -> Result<Vec<(String, Column)>, String> {
         })
         .collect();
     for (i, line) in lines.enumerate() {
-        let mut n = 0;
-        for (field, col) in line.split(',').zip(cols.iter_mut()) {
-            n += 1;
+        let mut fields = line.split(',');
+        for col in cols.iter_mut() {
+            let field = fields.next().ok_or_else(|| {
+                format!("{}:{}: fewer fields than the header", path.display(), i + 2)
+            })?;
             match col {
                 Column::Text(v) => v.push(field.to_string()),
                 Column::Numbers(v) => v.push(match field {
@@ -59,12 +61,11 @@ fn read_csv(path: &Path) -> Result<Vec<(String, Column)>, String> {
                 }),
             }
         }
-        if n != header.len() || line.split(',').count() != header.len() {
+        if fields.next().is_some() {
             return Err(format!(
-                "{}:{}: {n} fields, the header has {}",
+                "{}:{}: more fields than the header",
                 path.display(),
-                i + 2,
-                header.len()
+                i + 2
             ));
         }
     }

@@ -211,3 +211,16 @@ def test_ctrl_c_interrupts_a_python_controller() -> None:
     finally:
         timer.cancel()
     assert e.value.detumble_result.outcome == "interrupted"  # type: ignore[attr-defined]
+
+
+def test_called_at_the_control_rate() -> None:
+    sc = detumble.load_scenario(PASSIVE).with_({"sim.duration_s": 2.0, "sim.control_period_s": 0.005})
+    times: List[float] = []
+
+    def count(m: detumble.Measurement) -> np.ndarray:
+        times.append(m["t_s"])
+        return np.zeros(3)
+
+    detumble.run(sc, controller=count)
+    assert len(times) == 400
+    np.testing.assert_allclose(np.diff(times), 0.005, rtol=1e-9)
