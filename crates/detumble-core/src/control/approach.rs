@@ -9,6 +9,9 @@
 use super::config::ApproachConfig;
 use super::normal::NormalRef;
 
+/// Reference gap below which a limited touch-down speed applies, m.
+pub const SLOW_ZONE_M: f64 = 0.005;
+
 /// The normal reference before contact.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Approach {
@@ -17,12 +20,19 @@ pub struct Approach {
     z: f64,
     /// Its rate, m/s.
     z_dot: f64,
+    /// Touch-down speed limit of the current point, m/s (∞: `speed_m_s` all the way).
+    touch_speed: f64,
 }
 
 impl Approach {
     /// An approach starting at the normal coordinate `z`, at rest.
     pub fn new(cfg: ApproachConfig, z: f64) -> Self {
-        Self { cfg, z, z_dot: 0.0 }
+        Self {
+            cfg,
+            z,
+            z_dot: 0.0,
+            touch_speed: f64::INFINITY,
+        }
     }
 
     /// Restarts from the measured gap `z` (after a lost contact), keeping the current speed.
@@ -41,10 +51,22 @@ impl Approach {
         self.z
     }
 
+    /// Limits the speed of the last [`SLOW_ZONE_M`] before touch-down to `v` m/s (for the
+    /// point chosen now): the touch-down impulse grows with the speed, and on a nearly stopped
+    /// target the impact alone would reverse what is left of its spin.
+    pub fn limit_touch_speed(&mut self, v: f64) {
+        self.touch_speed = v;
+    }
+
     /// Advances one period `dt`: toward the standoff, or down at the descent speed once
     /// `descend`; returns the reference with the acceleration of this period.
     pub fn step(&mut self, descend: bool, dt: f64) -> NormalRef {
-        let (v_max, a_max) = (self.cfg.speed_m_s, self.cfg.accel_m_s2);
+        let a_max = self.cfg.accel_m_s2;
+        let v_max = if self.z <= SLOW_ZONE_M {
+            self.cfg.speed_m_s.min(self.touch_speed)
+        } else {
+            self.cfg.speed_m_s
+        };
         // The speed wanted now: the full descent speed, or towards the standoff no faster than
         // the remaining distance lets it stop at the acceleration limit. Near the standoff the
         // law turns linear (time constant 0.1 s), so the discrete acceleration limit cannot

@@ -424,7 +424,7 @@ pub struct WheelConfig {
 }
 
 /// Base control (`[chaser.base_control]`): outside PUSH the thrusters hold the base CoM at its
-/// offset from the target CoM when the last push ended (at t = 0 before the first) and the
+/// offset from the target CoM at t = 0 (not the one a push ended at, which drifts out of reach) and the
 /// base attitude inertially fixed; during PUSH they are off and the base floats, as the paper
 /// assumes. Reaction wheels hold the attitude at all times. No base control by default.
 #[derive(Debug, Clone, PartialEq)]

@@ -88,8 +88,12 @@ impl NullSpace {
             let mut a = k_sigma * self.grad[j];
             if let Some(&(lo, hi, _)) = limits.get(j) {
                 if lo.is_finite() && hi.is_finite() && hi > lo {
+                    // Pull toward mid-range, growing without bound at the limits (the
+                    // gradient of -ln(1 - u^2)), so a joint near its limit is pushed back
+                    // hard while the middle of the range stays almost free.
                     let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-                    a += k_limits * (mid - s.q[j]) / half;
+                    let u = ((s.q[j] - mid) / half).clamp(-0.999, 0.999);
+                    a -= k_limits * u / (1.0 - u * u);
                 }
             }
             out[j] = a;
@@ -184,7 +188,6 @@ impl HybridController {
                     PushEnd::Release => {
                         self.release_f = self.telemetry[4];
                         self.approach.reset(self.zc.z, self.zc.z_dot);
-                        self.base.capture_offset(m);
                         return self.release(m, rel, lambda);
                     }
                     PushEnd::Going => {}
@@ -316,6 +319,10 @@ impl HybridController {
         goal.free_roll = !planar;
         self.tau_u_t = tau_u_t;
         self.k_omega = self.p.k_omega_for(&tau_u_t);
+        if !planar {
+            let v = self.touch_speed(b, &tau_u_t);
+            self.approach.limit_touch_speed(v);
+        }
         self.held = false;
         let ap = &self.p.approach;
         self.transit = Some(Transit::new(
@@ -331,6 +338,29 @@ impl HybridController {
             planar,
         ));
         self.sup.approach(m.t);
+    }
+
+    /// The touch-down speed for a point with torque per newton `tau_u_t`: at most
+    /// [`TOUCH_SHARE`] of the angular momentum a push there can brake goes into the impact,
+    /// `(1 + e) m_red v |τ_u| ≤ share · L_∥`, with `m_red` the impedance mass against the
+    /// target's effective mass at the point; never below [`MIN_TOUCH_SPEED_M_S`].
+    fn touch_speed(&self, b: &Bodies, tau_u_t: &Vector3<f64>) -> f64 {
+        let p = &self.p;
+        let tau = tau_u_t.norm();
+        let l_t = p.target_inertia_t * b.a_t_w.tr_mul(&b.omega_t_w);
+        let l_par = if tau > 0.0 {
+            (-l_t.dot(tau_u_t) / tau).max(0.0)
+        } else {
+            0.0
+        };
+        let target_inv = 1.0 / p.target_mass + tau_u_t.dot(&(p.target_inertia_inv_t * tau_u_t));
+        let m_red = 1.0 / (1.0 / p.impedance.impedance.mass + target_inv);
+        let e = p.impedance.restitution.unwrap_or(1.0);
+        let v = TOUCH_SHARE * l_par / ((1.0 + e) * m_red * tau.max(1e-9));
+        v.clamp(
+            MIN_TOUCH_SPEED_M_S,
+            p.approach.speed_m_s.max(MIN_TOUCH_SPEED_M_S),
+        )
     }
 
     /// The torques for the tip acceleration `xdd` (with the base wrench already in `cmd`), and
@@ -395,6 +425,11 @@ impl HybridController {
             .hold(&m.chaser, self.sup.q_hold(), kp, kd, &mut cmd.tau);
     }
 }
+
+/// Largest share of a point's brakable angular momentum the touch-down impact may take.
+pub const TOUCH_SHARE: f64 = 0.25;
+/// Slowest touch-down, m/s.
+pub const MIN_TOUCH_SPEED_M_S: f64 = 5e-4;
 
 /// Largest angle between a pushed face's outward normal and the direction from the point to
 /// the arm's shoulder for a push to start, deg: beyond it the wrist must bend too far to push
