@@ -65,9 +65,13 @@ enum Command {
     },
     /// The planar detumbling demo (method.md section 6) with the hybrid controller: every output.
     Demo {
-        /// Output directory.
-        #[arg(long, default_value = "detumble-demo")]
-        out: PathBuf,
+        /// Which demo: `planar` (the paper's case) or `spatial` (a 7-DOF chaser detumbling a
+        /// non-principal 3D tumble, pushing at the points it picks).
+        #[arg(value_enum, default_value = "planar")]
+        which: run::DemoKind,
+        /// Output directory [default: detumble-demo, or detumble-demo-spatial].
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Scenario to use instead of the built-in scenarios/planar_detumble.toml.
         #[arg(long)]
         scenario: Option<PathBuf>,
@@ -231,11 +235,15 @@ fn main() -> ExitCode {
             allow_large,
         } => run::run(&scenario, &out, controller.as_deref(), quiet, allow_large),
         Command::Demo {
+            which,
             out,
             scenario,
             quiet,
             allow_large,
-        } => run::demo(scenario.as_deref(), &out, quiet, allow_large),
+        } => {
+            let out = out.unwrap_or_else(|| PathBuf::from(which.default_dir()));
+            run::demo(which, scenario.as_deref(), &out, quiet, allow_large)
+        }
         Command::Compare {
             scenario,
             out,

@@ -29,6 +29,44 @@ const DEMO_FILES: [(&str, &str); 3] = [
     ),
 ];
 
+/// The spatial demo's files (scenario first).
+const SPATIAL_FILES: [(&str, &str); 2] = [
+    (
+        "scenarios/spatial_tumble.toml",
+        include_str!("../../../scenarios/spatial_tumble.toml"),
+    ),
+    (
+        "models/chaser7.urdf",
+        include_str!("../../../models/chaser7.urdf"),
+    ),
+];
+
+/// Which demo `detumble demo` runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum DemoKind {
+    /// The paper's planar case (scenarios/planar_detumble.toml).
+    Planar,
+    /// A 7-DOF chaser and a non-principal 3D tumble (scenarios/spatial_tumble.toml).
+    Spatial,
+}
+
+impl DemoKind {
+    /// The default output directory.
+    pub(crate) fn default_dir(self) -> &'static str {
+        match self {
+            DemoKind::Planar => "detumble-demo",
+            DemoKind::Spatial => "detumble-demo-spatial",
+        }
+    }
+
+    fn files(self) -> &'static [(&'static str, &'static str)] {
+        match self {
+            DemoKind::Planar => &DEMO_FILES,
+            DemoKind::Spatial => &SPATIAL_FILES,
+        }
+    }
+}
+
 fn bar(quiet: bool, label: &str) -> ProgressBar {
     if quiet {
         return ProgressBar::hidden();
@@ -206,6 +244,19 @@ fn print_summary(r: &RunResult) {
         ("peak force", format!("{:.3} N", s.peak_contact_force_n)),
         ("impulse", format!("{:.4} N s", s.contact_impulse_n_s)),
         ("contact losses", s.contact_losses.to_string()),
+        ("pushes", pushes_line(&s.pushes)),
+        (
+            "torque saturation",
+            if s.torque_saturation.is_empty() {
+                "none".to_string()
+            } else {
+                s.torque_saturation
+                    .iter()
+                    .map(|j| format!("{} {:.2} s", j.joint, j.saturated_s))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            },
+        ),
         (
             "max tangential err",
             s.max_tangential_error_m
@@ -261,16 +312,21 @@ pub(crate) fn run(
 
 /// The demo scenario: the given file, else `scenarios/planar_detumble.toml` here, else the
 /// built-in copy written to `out/inputs/` (registered in the run's manifest).
-fn demo_scenario(scenario: Option<&Path>, out: &OutDir) -> Result<PathBuf, Failure> {
+fn demo_scenario(
+    which: DemoKind,
+    scenario: Option<&Path>,
+    out: &OutDir,
+) -> Result<PathBuf, Failure> {
     if let Some(p) = scenario {
         return Ok(p.to_path_buf());
     }
-    let local = Path::new(DEMO_FILES[0].0);
+    let files = which.files();
+    let local = Path::new(files[0].0);
     if local.is_file() {
         return Ok(local.to_path_buf());
     }
     let mut first = None;
-    for (name, body) in DEMO_FILES {
+    for (name, body) in files {
         let p = out.file(format!("inputs/{name}")).map_err(dir_failure)?;
         detumble_io::run::write_atomic(&p, body).map_err(other)?;
         first.get_or_insert(p);
@@ -279,13 +335,14 @@ fn demo_scenario(scenario: Option<&Path>, out: &OutDir) -> Result<PathBuf, Failu
 }
 
 pub(crate) fn demo(
+    which: DemoKind,
     scenario: Option<&Path>,
     out: &Path,
     quiet: bool,
     allow_large: bool,
 ) -> Result<(), Failure> {
     let dir = claim(out)?;
-    let path = demo_scenario(scenario, &dir)?;
+    let path = demo_scenario(which, scenario, &dir)?;
     let sc = load_scenario(&path)?;
     warn(&sc, quiet);
     let r = run_one(&sc, ControllerKind::Hybrid, &dir.view(), quiet, allow_large)?;
@@ -302,6 +359,22 @@ pub(crate) fn demo(
             out.join("summary.json").display()
         ))),
     }
+}
+
+/// `N (faces: -x 3, +y 2, ...)`, the faces in the order first pushed.
+fn pushes_line(pushes: &[detumble_io::run::Push]) -> String {
+    let mut faces: Vec<(&str, usize)> = Vec::new();
+    for p in pushes {
+        match faces.iter_mut().find(|(f, _)| *f == p.face) {
+            Some(e) => e.1 += 1,
+            None => faces.push((&p.face, 1)),
+        }
+    }
+    if faces.is_empty() {
+        return "0".to_string();
+    }
+    let list: Vec<String> = faces.iter().map(|(f, n)| format!("{f} {n}")).collect();
+    format!("{} (faces: {})", pushes.len(), list.join(", "))
 }
 
 /// The comparison as an aligned text table.

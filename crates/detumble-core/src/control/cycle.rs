@@ -325,8 +325,16 @@ impl HybridController {
         }
         self.held = false;
         let ap = &self.p.approach;
+        // Spatial transits start from the tip as it is (the push's frame no longer matches
+        // it: the roll is free and the release backed it out), so the references start
+        // without an error step.
+        let from = if planar {
+            None
+        } else {
+            TaskFrame::at_tip(b, &axis, ap.standoff_m, self.p.tip_radius, planar)
+        };
         self.transit = Some(Transit::new(
-            self.task.clone(),
+            from.unwrap_or_else(|| self.task.clone()),
             goal,
             m.t,
             (

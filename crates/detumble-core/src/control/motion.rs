@@ -71,8 +71,8 @@ impl Transit {
         let turn = rotation_log(&(to.r_hd_t * from.r_hd_t.transpose())).norm();
         let bend = from.n_t.angle(&to.n_t);
         let lift = clearance * (bend / std::f64::consts::FRAC_PI_2).min(1.0);
-        // The lift's peak acceleration is (lift / 2) (2π / T)²: keep it at `accel`.
-        let t_lift = 2.0 * std::f64::consts::PI * (0.5 * lift / accel).sqrt();
+        // The lift's peak acceleration is 24 lift / T²: keep it at `accel`.
+        let t_lift = (24.0 * lift / accel).sqrt();
         let duration = (dist / speed).max(turn / rate).max(t_lift).max(0.5);
         Self {
             from,
@@ -89,18 +89,18 @@ impl Transit {
         self.duration
     }
 
-    /// The normal reference of the transit at time `t`: the standoff plus the lift at
-    /// mid-way, `lift (1 - cos 2πu) / 2`, so the tip swings clear of the edges between two
-    /// faces (the interpolated frame cuts the corner).
+    /// The normal reference of the transit at time `t`: the standoff plus the lift, the bump
+    /// `lift 64 u³ (1 - u)³` (full at mid-way), so the tip swings clear of the edges between
+    /// two faces (the interpolated frame cuts the corner). Its speed and acceleration are zero
+    /// at both ends: no step in the stiff inner loop's reference when a transit starts.
     pub fn lift(&self, t: f64, standoff: f64) -> super::normal::NormalRef {
         let u = ((t - self.t0) / self.duration).clamp(0.0, 1.0);
-        let w = 2.0 * std::f64::consts::PI / self.duration;
-        let ph = 2.0 * std::f64::consts::PI * u;
-        let h = 0.5 * self.lift;
+        let (h, d) = (self.lift, self.duration);
+        let v = 1.0 - u;
         super::normal::NormalRef {
-            z: standoff + h * (1.0 - ph.cos()),
-            z_dot: h * w * ph.sin(),
-            z_ddot: h * w * w * ph.cos(),
+            z: standoff + h * 64.0 * (u * v).powi(3),
+            z_dot: h * 192.0 * (u * v).powi(2) * (1.0 - 2.0 * u) / d,
+            z_ddot: h * 384.0 * u * v * ((1.0 - 2.0 * u).powi(2) - u * v) / (d * d),
         }
     }
 

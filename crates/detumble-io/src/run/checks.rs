@@ -6,6 +6,7 @@
 //! Computed from the simulated state (not from the controller's own estimates), with the
 //! scenario's task frame when it has one, so every controller is measured the same way.
 
+use super::events::{PushLog, Saturation};
 use detumble_core::control::task::{Bodies, TaskFrame};
 use detumble_core::control::{End, Phase, TargetMeasurement};
 use detumble_core::sim::{Observation, Observer, Residuals, Sample, Scales, WorldState};
@@ -66,6 +67,10 @@ pub struct Monitor {
     pub scales: Scales,
     /// Per telemetry column: (min, max, last) over the run's samples (NaN: never finite).
     pub telemetry: Vec<(f64, f64, f64)>,
+    /// The pushes, if asked for ([`Monitor::with_events`]).
+    pub pushes: Option<PushLog>,
+    /// Torque saturation, if asked for.
+    pub saturation: Option<Saturation>,
 }
 
 fn fmax(a: Option<f64>, b: f64) -> Option<f64> {
@@ -128,7 +133,16 @@ impl Monitor {
             },
             scales: Scales::default(),
             telemetry: vec![(f64::NAN, f64::NAN, f64::NAN); telemetry.len()],
+            pushes: None,
+            saturation: None,
         }
+    }
+
+    /// Also records the pushes and the joints' torque saturation.
+    pub fn with_events(mut self, pushes: PushLog, saturation: Saturation) -> Self {
+        self.pushes = Some(pushes);
+        self.saturation = Some(saturation);
+        self
     }
 
     /// The initial observation.
@@ -213,6 +227,12 @@ impl Monitor {
             }
             st.2 = *v;
         }
+        if let Some(p) = &mut self.pushes {
+            p.record(x);
+        }
+        if let Some(sat) = &mut self.saturation {
+            sat.record(x);
+        }
         let r = Residuals::of(&self.o0, o, &s.acc);
         let m = &mut self.residuals;
         m.dp = m.dp.max(r.dp);
@@ -226,10 +246,13 @@ impl Monitor {
         self.scales.relative(&self.o0, &last.acc, &self.residuals)
     }
 
-    /// Closes an open contact gap at the end of the run (time `t`).
-    pub fn finish(&mut self, t: f64) {
+    /// Closes an open contact gap and an open push at the end of the run (state `last`).
+    pub fn finish(&mut self, last: &WorldState) {
         if let Some(g) = self.gap_start.take() {
-            self.longest_gap = self.longest_gap.max(t - g);
+            self.longest_gap = self.longest_gap.max(last.t - g);
+        }
+        if let Some(p) = &mut self.pushes {
+            p.finish(last);
         }
     }
 

@@ -9,6 +9,7 @@
 mod checks;
 mod compare;
 mod csv;
+mod events;
 mod log;
 mod summary;
 
@@ -16,6 +17,7 @@ pub use checks::{ImpulseRelations, Monitor, impulse_relations};
 pub use compare::compare_in;
 pub use compare::{CompareRow, compare, comparison_csv};
 pub use csv::{DIAG_FIXED, RowWriter, csv_header, diag_header, diag_values, state_values};
+pub use events::{JointSaturation, Push, PushLog, Saturation};
 pub use log::CsvLog;
 pub use summary::{
     Checks, ImpedanceSummary, MomentumDrift, Outcome, PushSummary, RunEnd, RunFacts, Summary,
@@ -232,6 +234,8 @@ fn simulation(sc: &Scenario, controller: Box<dyn Controller>) -> Result<Simulati
 }
 
 fn monitor(sc: &Scenario, sim: &Simulation, params: Option<&HybridParams>) -> Monitor {
+    let lost = sc.controller.watchdog.lost_time_s;
+    let pushes = events::PushLog::new(lost, sc.model.target.body.base.inertia);
     Monitor::new(
         sim.state(),
         sim.observation(),
@@ -239,6 +243,7 @@ fn monitor(sc: &Scenario, sim: &Simulation, params: Option<&HybridParams>) -> Mo
         params.is_some(),
         sim.telemetry_names(),
     )
+    .with_events(pushes, events::Saturation::new(&sc.model.chaser))
 }
 
 /// The summary of a run that has stopped with `stop`.
@@ -258,7 +263,7 @@ fn conclude(
         Stop::Observer => RunEnd::Interrupted,
         Stop::Completed => RunEnd::Completed,
     };
-    mon.finish(sim.state().t);
+    mon.finish(sim.state());
     let mut warnings = sc.warnings.clone();
     if let (Some(e), Some(g)) = (sim.worst_energy_residual(), sim.guards()) {
         if e > g.energy_warn_rel {

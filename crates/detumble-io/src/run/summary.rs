@@ -6,6 +6,7 @@
 //! Non-finite numbers are written as `null` (JSON has no NaN) and read back as NaN.
 
 use super::checks::{Monitor, impulse_relations};
+use super::events::{JointSaturation, Push, Saturation};
 use crate::scenario::{ContactNote, Scenario};
 use detumble_core::control::config::PushSchedule;
 use detumble_core::control::{End, HybridParams};
@@ -241,6 +242,14 @@ pub struct Summary {
     /// Warnings (an accuracy bound exceeded, not a stability one).
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// The pushes as the plant saw them (λ > 0 intervals joined across gaps up to
+    /// `watchdog.lost_time_s`).
+    #[serde(default)]
+    pub pushes: Vec<Push>,
+    /// Joints whose commanded torque exceeded their effort limit (the plant applied the
+    /// limit), with how long.
+    #[serde(default)]
+    pub torque_saturation: Vec<JointSaturation>,
 }
 
 impl Summary {
@@ -425,5 +434,13 @@ pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
             })
             .collect(),
         warnings: f.warnings.clone(),
+        pushes: mon
+            .pushes
+            .as_ref()
+            .map_or_else(Vec::new, |p| p.pushes.clone()),
+        torque_saturation: mon
+            .saturation
+            .as_ref()
+            .map_or_else(Vec::new, Saturation::saturated),
     }
 }

@@ -1,0 +1,240 @@
+//! Events a run's plant shows, for every controller alike: the pushes (intervals with λ > 0,
+//! joined across gaps up to `watchdog.lost_time_s`) and the joints' torque saturation.
+//!
+//! Measured from the simulated state and the command, never from a controller's own
+//! estimates; owns no files (the summary serialises what it collects).
+
+use detumble_core::model::ChaserModel;
+use detumble_core::sim::{Sample, WorldState};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// One push as the plant saw it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Push {
+    /// The pushed face: the target-frame axis its outward normal is closest to (`+x` ... `-z`).
+    pub face: String,
+    /// The λ-weighted mean contact point, target frame, m.
+    pub point_t_m: [f64; 3],
+    /// First sample with λ > 0, s.
+    pub t_start_s: f64,
+    /// Last sample with λ > 0, s.
+    pub t_end_s: f64,
+    /// ∫λ dt, N s.
+    pub impulse_n_s: f64,
+    /// Largest λ, N.
+    pub peak_n: f64,
+    /// Change of the target's angular momentum about its CoM over the push, inertial, N m s.
+    pub delta_l_w_n_m_s: [f64; 3],
+    /// |L_t| before and after, N m s.
+    pub l_before_n_m_s: f64,
+    /// |L_t| after the push.
+    pub l_after_n_m_s: f64,
+    /// λ-weighted mean braking efficiency `η = -(L_t·τ_u)/(|L_t||τ_u|)` of the push, with
+    /// `τ_u` the torque of a unit push at the contact point.
+    pub mean_eta: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Open {
+    t_start: f64,
+    t_last: f64,
+    l_before: Vector3<f64>,
+    impulse: f64,
+    peak: f64,
+    point_sum_t: Vector3<f64>,
+    normal_sum_t: Vector3<f64>,
+    eta_sum: f64,
+}
+
+/// Collects the pushes of a run.
+#[derive(Debug, Clone)]
+pub struct PushLog {
+    gap: f64,
+    inertia_t: Matrix3<f64>,
+    t_prev: Option<f64>,
+    open: Option<Open>,
+    /// The pushes closed so far.
+    pub pushes: Vec<Push>,
+}
+
+impl PushLog {
+    /// Pushes separated by more than `gap` s of λ = 0 are distinct; `inertia_t` is the
+    /// target's true inertia about its CoM (target frame).
+    pub fn new(gap: f64, inertia_t: Matrix3<f64>) -> Self {
+        Self {
+            gap,
+            inertia_t,
+            t_prev: None,
+            open: None,
+            pushes: Vec::new(),
+        }
+    }
+
+    fn l_w(&self, s: &WorldState) -> (Vector3<f64>, Matrix3<f64>) {
+        let a = *s.target.quat_b_w.to_rotation_matrix().matrix();
+        let l = a * self.inertia_t * a.tr_mul(&s.target.omega_b_w);
+        (l, a)
+    }
+
+    /// Records one step.
+    pub fn record(&mut self, x: &Sample<'_>) {
+        let t = x.state.t;
+        let dt = self.t_prev.map_or(0.0, |p| t - p);
+        self.t_prev = Some(t);
+        let c = &x.obs.contact;
+        let (l_w, a) = self.l_w(x.state);
+        if let Some(o) = &self.open {
+            if c.lambda <= 0.0 && t - o.t_last > self.gap {
+                self.close(l_w);
+            }
+        }
+        if c.lambda <= 0.0 {
+            return;
+        }
+        let o = self.open.get_or_insert(Open {
+            t_start: t,
+            t_last: t,
+            l_before: l_w,
+            impulse: 0.0,
+            peak: 0.0,
+            point_sum_t: Vector3::zeros(),
+            normal_sum_t: Vector3::zeros(),
+            eta_sum: 0.0,
+        });
+        let r_w = c.prox.point_w - x.state.target.r_b_w;
+        let n_w = c.prox.normal_w;
+        let tau_w = r_w.cross(&(-n_w));
+        let denom = l_w.norm() * tau_w.norm();
+        let eta = if denom > 0.0 {
+            -l_w.dot(&tau_w) / denom
+        } else {
+            0.0
+        };
+        let w = c.lambda * dt;
+        o.t_last = t;
+        o.impulse += w;
+        o.peak = o.peak.max(c.lambda);
+        o.point_sum_t += a.tr_mul(&r_w) * w;
+        o.normal_sum_t += a.tr_mul(&n_w) * w;
+        o.eta_sum += eta * w;
+    }
+
+    fn close(&mut self, l_after: Vector3<f64>) {
+        let Some(o) = self.open.take() else {
+            return;
+        };
+        let w = o.impulse.max(f64::MIN_POSITIVE);
+        let p = o.point_sum_t / w;
+        self.pushes.push(Push {
+            face: face_label(&o.normal_sum_t),
+            point_t_m: [p.x, p.y, p.z],
+            t_start_s: o.t_start,
+            t_end_s: o.t_last,
+            impulse_n_s: o.impulse,
+            peak_n: o.peak,
+            delta_l_w_n_m_s: (l_after - o.l_before).into(),
+            l_before_n_m_s: o.l_before.norm(),
+            l_after_n_m_s: l_after.norm(),
+            mean_eta: if o.impulse > 0.0 {
+                o.eta_sum / o.impulse
+            } else {
+                0.0
+            },
+        });
+    }
+
+    /// Closes a push still open at the end of the run, at the last state's momentum.
+    pub fn finish(&mut self, last: &WorldState) {
+        let (l_w, _) = self.l_w(last);
+        self.close(l_w);
+    }
+}
+
+/// `+x` ... `-z`: the target-frame axis closest to `n_t`.
+fn face_label(n_t: &Vector3<f64>) -> String {
+    let k = n_t.iamax();
+    let axis = ["x", "y", "z"][k];
+    format!("{}{axis}", if n_t[k] >= 0.0 { '+' } else { '-' })
+}
+
+/// Torque saturation of one joint over a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointSaturation {
+    /// Joint name.
+    pub joint: String,
+    /// Its effort limit, N m.
+    pub effort_nm: f64,
+    /// Largest commanded |τ|, N m (the plant applies at most the effort).
+    pub max_commanded_nm: f64,
+    /// Time the command exceeded the effort, s.
+    pub saturated_s: f64,
+    /// When it first did, s.
+    pub first_s: Option<f64>,
+}
+
+/// Collects how often each joint's command exceeded its effort limit.
+#[derive(Debug, Clone)]
+pub struct Saturation {
+    t_prev: Option<f64>,
+    /// Per joint.
+    pub joints: Vec<JointSaturation>,
+}
+
+impl Saturation {
+    /// For the joints of `chaser` (its effort limits, possibly lowered by the scenario).
+    pub fn new(chaser: &ChaserModel) -> Self {
+        Self {
+            t_prev: None,
+            joints: chaser
+                .joints
+                .iter()
+                .map(|j| JointSaturation {
+                    joint: j.name.clone(),
+                    effort_nm: j.limits.effort,
+                    max_commanded_nm: 0.0,
+                    saturated_s: 0.0,
+                    first_s: None,
+                })
+                .collect(),
+        }
+    }
+
+    /// Records one step.
+    pub fn record(&mut self, x: &Sample<'_>) {
+        let t = x.state.t;
+        let dt = self.t_prev.map_or(0.0, |p| t - p);
+        self.t_prev = Some(t);
+        for (j, tau) in self.joints.iter_mut().zip(x.command.tau.iter()) {
+            let a = tau.abs();
+            if a.is_finite() {
+                j.max_commanded_nm = j.max_commanded_nm.max(a);
+            }
+            if a > j.effort_nm {
+                j.saturated_s += dt;
+                j.first_s.get_or_insert(t);
+            }
+        }
+    }
+
+    /// The joints that saturated at least once.
+    pub fn saturated(&self) -> Vec<JointSaturation> {
+        self.joints
+            .iter()
+            .filter(|j| j.max_commanded_nm > j.effort_nm)
+            .cloned()
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn faces_are_named_by_their_closest_axis() {
+        assert_eq!(face_label(&Vector3::new(-0.9, 0.1, 0.3)), "-x");
+        assert_eq!(face_label(&Vector3::new(0.1, 0.2, 0.97)), "+z");
+        assert_eq!(face_label(&Vector3::new(0.0, -1.0, 0.0)), "-y");
+    }
+}
