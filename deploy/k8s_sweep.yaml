@@ -33,12 +33,14 @@ spec:
             - name: COUNT
               value: "8"   # keep equal to spec.completions
           command: ["/bin/sh", "-c"]
-          # JOB_COMPLETION_INDEX is set by Kubernetes for Indexed Jobs (0..COUNT-1).
+          # JOB_COMPLETION_INDEX is set by Kubernetes for Indexed Jobs (0..COUNT-1). Exit 3 (a
+          # run invalid) still wrote every row: the shard is done (the merge reports it).
           args:
             - >-
-              exec detumble sweep /work/campaigns/robustness_planar.toml
+              detumble sweep /work/campaigns/robustness_planar.toml
               --shard "$JOB_COMPLETION_INDEX/$COUNT" --jobs 2 --quiet
-              --out "/results/robustness/shard-$JOB_COMPLETION_INDEX"
+              --out "/results/robustness/shard-$JOB_COMPLETION_INDEX";
+              s=$?; [ "$s" -eq 3 ] && s=0; exit "$s"
           volumeMounts:
             - { name: work, mountPath: /work, readOnly: true }
             - { name: results, mountPath: /results }

@@ -28,5 +28,10 @@ fi
 index=${SLURM_ARRAY_TASK_ID:?run as an array job (sbatch --array=0-N)}
 # The array's size: SLURM_ARRAY_TASK_COUNT where Slurm sets it, else max - min + 1.
 count=${SLURM_ARRAY_TASK_COUNT:-$((SLURM_ARRAY_TASK_MAX - SLURM_ARRAY_TASK_MIN + 1))}
-exec detumble sweep "$campaign" --shard "$index/$count" --jobs "${SLURM_CPUS_PER_TASK:-1}" \
-    --out "$out/shard-$index" --quiet
+# Exit 3 (a run invalid) still wrote every row: the shard is done, the merge runs and reports
+# it with its own exit 3; anything else is the task's failure.
+status=0
+detumble sweep "$campaign" --shard "$index/$count" --jobs "${SLURM_CPUS_PER_TASK:-1}" \
+    --out "$out/shard-$index" --quiet || status=$?
+if [ "$status" = 3 ]; then status=0; fi
+exit "$status"

@@ -92,7 +92,7 @@ def test_edited_run_equals_cli_on_the_edited_file(cli: pathlib.Path, tmp_path: p
         ({"target.initial.omega_deg_s": [0.0, float("nan"), 1.0]}, "target.initial.omega_deg_s"),
         ({"sim..dt_s": 1.0}, "sim..dt_s"),
         ({"sim.dt_s": None}, "sim.dt_s"),
-        ({"target.initial.v_w_m_s[0]": 1.0}, "target.initial.v_w_m_s[0]"),
+        ({"chaser.initial.qd_rad_s[0]": 1.0}, "chaser.initial.qd_rad_s[0]"),
     ],
 )
 def test_bad_edits_name_the_key(edits: dict, key: str) -> None:

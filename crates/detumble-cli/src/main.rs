@@ -16,8 +16,9 @@ pub const EXIT_CODES: &str = "Exit codes:
   0    a valid run, whatever its outcome (finished, stalled, aborted by a controller watchdog, timeout)
   1    `demo` ran validly but did not finish
   2    input refused before simulating (bad file, key, range, locked or foreign --out)
-  3    a run invalid: a guard found its own invariants broken (`compare`: any of its runs)
-  4    I/O or internal error (disk full, unwritable directory)
+  3    a run invalid: a guard found its own invariants broken (`compare`, `sweep`, `merge`: any
+       of its runs; a campaign writes every row and output first)
+  4    I/O or internal error (disk full, unwritable directory; a campaign run that panicked)
   130  interrupted (SIGINT/SIGTERM); what was written is kept";
 
 #[derive(Parser)]

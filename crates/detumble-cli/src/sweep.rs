@@ -4,7 +4,9 @@
 //! thread pool with a progress bar (runs done, success so far, ETA; on a terminal only), write
 //! the tables (`results.csv`, `results.parquet`, `campaign.json`, `summary.txt`) and the plots,
 //! and print the success rate and the timings. A failing or invalid run is a row, never a
-//! failure of the command; SIGINT/SIGTERM stop it (exit 130) keeping the runs done.
+//! crash of the campaign: every row and output is written first, then the command exits 3 if
+//! a run was invalid (4 if one could not run at all: a panic), as `detumble run` would; a
+//! merge too. SIGINT/SIGTERM stop it (exit 130) keeping the runs done.
 
 use crate::Failure;
 use detumble_io::LoadError;
@@ -117,7 +119,7 @@ fn bar(quiet: bool, len: u64) -> ProgressBar {
     if quiet {
         return ProgressBar::hidden();
     }
-    let pb = ProgressBar::new(len);
+    let pb = ProgressBar::new(len).with_message("success 0/0");
     pb.set_style(
         ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} runs, {msg}, ETA {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
@@ -135,6 +137,32 @@ fn outputs(view: &OutView<'_>, info: &CampaignInfo, table: &Table) -> Result<Sta
     }
     detumble_viz::campaign::campaign_plots(&stats, &view.path().join("plots")).map_err(other)?;
     Ok(stats)
+}
+
+/// The command's verdict on a table whose every output is written: exit 4 if a run could not
+/// run at all (`error` rows), else 3 if a run was invalid, else 0.
+fn verdict(table: &Table, out: &Path) -> Result<(), Failure> {
+    let Some(col) = table.col("outcome") else {
+        return Ok(());
+    };
+    let count = |o: &str| table.rows.iter().filter(|r| r[col].text() == o).count();
+    let (errors, invalid) = (count(results::ERROR_OUTCOME), count("invalid"));
+    let csv = out.join("results.csv");
+    if errors > 0 {
+        return Err(other(anyhow::anyhow!(
+            "{errors} of {} runs could not run (outcome error); every row, with its reason, is in {}",
+            table.rows.len(),
+            csv.display()
+        )));
+    }
+    if invalid > 0 {
+        return Err(Failure::Invalid(format!(
+            "{invalid} of {} runs invalid (a guard found its own invariants broken); every row, with its reason, is in {}",
+            table.rows.len(),
+            csv.display()
+        )));
+    }
+    Ok(())
 }
 
 fn print_success(stats: &Stats) {
@@ -182,7 +210,6 @@ pub(crate) fn sweep(a: &Sweep) -> Result<(), Failure> {
     let view = dir.view();
     let pb = bar(a.quiet, indices.len() as u64);
     let (done_n, ok_n) = (AtomicU64::new(0), AtomicU64::new(0));
-    pb.set_message("success 0/0");
     let on_done = |ok: bool| {
         let n = done_n.fetch_add(1, Ordering::Relaxed) + 1;
         let k = ok_n.fetch_add(u64::from(ok), Ordering::Relaxed) + u64::from(ok);
@@ -252,7 +279,7 @@ pub(crate) fn sweep(a: &Sweep) -> Result<(), Failure> {
             a.out.join("results.csv").display()
         )));
     }
-    Ok(())
+    verdict(&table, &a.out)
 }
 
 fn same_dir(a: &Path, b: &Path) -> bool {
@@ -287,5 +314,5 @@ pub(crate) fn merge_cmd(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<(),
         print_success(&stats);
         println!("outputs: {}", out.display());
     }
-    Ok(())
+    verdict(&table, out)
 }

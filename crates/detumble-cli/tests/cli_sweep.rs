@@ -224,6 +224,11 @@ fn bad_campaigns_are_refused_before_any_run_naming_file_and_key() {
             "[vary]\n\"uncertainty.delay_s\" = { grid = [0.0, 0.0015] }\n",
             vec!["uncertainty.delay_s", "run 2", "multiple"],
         ),
+        (
+            "seed.toml",
+            "[vary]\n\"uncertainty.seed\" = { grid = [1, 2] }\n",
+            vec!["uncertainty.seed", "campaign's `seed`"],
+        ),
         ("zero.toml", "runs = 0\n", vec!["runs"]),
     ];
     for (name, body, needles) in cases {
@@ -250,6 +255,10 @@ fn bad_campaigns_are_refused_before_any_run_naming_file_and_key() {
     assert_input_error(&r, "command line", &["--only", "0..3"]);
     let r = detumble(&["sweep", QUICK, "--out", &o, "--controller", "bang_bang"]);
     assert_input_error(&r, "command line", &["--controller"]);
+    let robust = "campaigns/robustness_planar.toml";
+    let r = detumble(&["sweep", robust, "--out", &o, "--controller", "pid"]);
+    assert_input_error(&r, robust, &["controller.kind", "--controller pid"]);
+    assert!(!out.exists());
 }
 
 /// `deploy/slurm_sweep.sh` as Slurm would run it: two array tasks (separate processes, the
@@ -290,7 +299,8 @@ fn the_slurm_script_runs_shards_and_merges_them() {
 }
 
 /// A run whose own invariants break (a momentum tolerance no RK4 step meets) is a row with
-/// outcome `invalid` and the guard's reason; the campaign goes on and exits 0.
+/// outcome `invalid` and the guard's reason; the campaign goes on, writes every row and output,
+/// and then exits 3 (as `detumble run` of that run would), its merge too.
 #[test]
 fn an_invalid_run_is_a_row_not_a_failed_campaign() {
     let dir = tempfile::tempdir().unwrap();
@@ -304,8 +314,14 @@ fn an_invalid_run_is_a_row_not_a_failed_campaign() {
         ),
     );
     let out = dir.path().join("out");
-    let r = detumble(&["sweep", &f, "--out", &out.display().to_string(), "--quiet"]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let o = out.display().to_string();
+    let r = detumble(&["sweep", &f, "--out", &o, "--quiet"]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("1 of 2 runs invalid") && stderr.contains("results.csv"),
+        "{stderr}"
+    );
     let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
     assert!(
@@ -313,4 +329,35 @@ fn an_invalid_run_is_a_row_not_a_failed_campaign() {
         "{csv}"
     );
     assert!(rows[2].contains(",finished,,true,"), "{csv}");
+    for f in [
+        "results.parquet",
+        "campaign.json",
+        "summary.txt",
+        "plots/spin_ratio_hist.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // The shard without the invalid run exits 0; the merge of both, 3.
+    let (s0, s1) = (dir.path().join("s0"), dir.path().join("s1"));
+    let shard = |i: &str, d: &Path| {
+        detumble(&[
+            "sweep",
+            &f,
+            "--out",
+            &d.display().to_string(),
+            "--quiet",
+            "--shard",
+            i,
+        ])
+        .status
+        .code()
+    };
+    assert_eq!(shard("0/2", &s0), Some(3));
+    assert_eq!(shard("1/2", &s1), Some(0));
+    let m = dir.path().join("m").display().to_string();
+    let (a, b) = (s0.display().to_string(), s1.display().to_string());
+    let r = detumble(&["merge", &a, &b, "--out", &m, "--quiet"]);
+    assert_eq!(r.status.code(), Some(3));
+    let merged = std::fs::read_to_string(Path::new(&m).join("results.csv")).unwrap();
+    assert_eq!(without_wall(&merged), without_wall(&csv));
 }

@@ -1,8 +1,9 @@
 //! Edits of a scenario document by dotted key path, as campaigns and the Python package give
 //! them: `target.initial.omega_deg_s[2] = 3.0`, `uncertainty.delay_s = 0.01`. Missing tables
-//! are created (a key the scenario leaves at its default may be set); setting one form of a
-//! value removes its alternatives (`omega_deg_s` replaces `omega_rad_s`), so an edit never
-//! makes a scenario give both.
+//! are created (a key the scenario leaves at its default may be set, one entry of a vector
+//! whose default is zero too: [`ZERO_VECTORS`]); setting one form of a value removes its
+//! alternatives (`omega_deg_s` replaces `omega_body_deg_s`), so an edit never makes a scenario
+//! give both.
 //!
 //! Owns the path syntax and the document surgery; what the keys mean is the loader's.
 
@@ -13,6 +14,24 @@ pub const ALTERNATIVES: &[&[&str]] = &[
     &["quat_wxyz", "yaw_deg", "rpy_deg"],
     &["q_deg", "q_rad"],
     &["damping_n_s_m", "restitution"],
+];
+
+/// Vectors (by dotted path) that a scenario may leave out, meaning zero: an entry of one may
+/// be set (`target.initial.v_w_m_s[1]`), the others then zero. Not when an alternative form
+/// gives the value (`omega_body_deg_s` for `omega_deg_s`): that is not zero, and is refused.
+pub const ZERO_VECTORS: &[(&str, usize)] = &[
+    ("chaser.tip_offset_m", 3),
+    ("chaser.initial.r_b_w_m", 3),
+    ("chaser.initial.v_b_w_m_s", 3),
+    ("chaser.initial.omega_deg_s", 3),
+    ("chaser.initial.omega_rad_s", 3),
+    ("chaser.initial.rpy_deg", 3),
+    ("target.initial.r_w_m", 3),
+    ("target.initial.v_w_m_s", 3),
+    ("target.initial.omega_deg_s", 3),
+    ("target.initial.omega_rad_s", 3),
+    ("target.initial.omega_body_deg_s", 3),
+    ("target.initial.rpy_deg", 3),
 ];
 
 /// One step of a path.
@@ -68,14 +87,46 @@ pub fn set(doc: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), 
                     Step::Key(_) => unreachable!(),
                 })
                 .collect();
-            if let Some(group) = ALTERNATIVES.iter().find(|g| g.contains(&key.as_str())) {
-                for other in group.iter().filter(|o| **o != key) {
+            let group = ALTERNATIVES.iter().find(|g| g.contains(&key.as_str()));
+            let others = || {
+                group
+                    .into_iter()
+                    .flat_map(|g| g.iter())
+                    .filter(|o| **o != key)
+            };
+            if indices.is_empty() {
+                for other in others() {
                     cur.remove(*other);
                 }
-            }
-            if indices.is_empty() {
                 cur.insert(key.clone(), value);
                 return Ok(());
+            }
+            if !cur.contains_key(key) {
+                // One entry of a value the scenario gives in another form: which entry of that
+                // form it would be is not a question of syntax.
+                if let Some(given) = others().find(|o| cur.contains_key(**o)) {
+                    return Err(format!(
+                        "'{key}' is not set in the scenario, which gives '{given}' instead: vary an entry of '{given}', or the whole '{key}' (a grid of arrays)"
+                    ));
+                }
+                let path: Vec<&str> = steps[..=i]
+                    .iter()
+                    .filter_map(|s| match s {
+                        Step::Key(k) => Some(k.as_str()),
+                        Step::Index(_) => None,
+                    })
+                    .collect();
+                let path = path.join(".");
+                match ZERO_VECTORS.iter().find(|(p, _)| *p == path) {
+                    Some((_, n)) if indices.len() == 1 => {
+                        cur.insert(key.clone(), toml::Value::Array(vec![0.0.into(); *n]));
+                    }
+                    _ => {
+                        return Err(format!(
+                            "'{key}' is not set in the scenario; give the whole array, not one entry"
+                        ));
+                    }
+                }
             }
             let mut slot = cur.get_mut(key).ok_or_else(|| {
                 format!("'{key}' is not set in the scenario; give the whole array, not one entry")
@@ -129,12 +180,44 @@ mod tests {
     }
 
     #[test]
+    fn an_entry_of_a_zero_default_vector_may_be_set_not_one_of_another_form() {
+        let mut d = doc();
+        set(&mut d, "target.initial.v_w_m_s[1]", 0.5.into()).unwrap();
+        assert_eq!(
+            d["target"]["initial"]["v_w_m_s"],
+            toml::Value::Array(vec![0.0.into(), 0.5.into(), 0.0.into()])
+        );
+        set(&mut d, "chaser.initial.rpy_deg[2]", 10.0.into()).unwrap();
+        assert_eq!(d["chaser"]["initial"]["rpy_deg"][2].as_float(), Some(10.0));
+        // The scenario's tumble is omega_rad_s: omega_deg_s[2] alone would drop the rest.
+        let e = set(&mut d, "target.initial.omega_deg_s[2]", 3.0.into()).unwrap_err();
+        assert!(e.contains("gives 'omega_rad_s' instead"), "{e}");
+        assert!(d["target"]["initial"].get("omega_rad_s").is_some());
+        // The whole vector replaces its other form.
+        let mut d = doc();
+        set(
+            &mut d,
+            "target.initial.omega_body_deg_s",
+            toml::Value::Array(vec![1.0.into(); 3]),
+        )
+        .unwrap();
+        assert!(d["target"]["initial"].get("omega_rad_s").is_none());
+        set(&mut d, "target.initial.omega_body_deg_s[0]", 2.0.into()).unwrap();
+        assert_eq!(
+            d["target"]["initial"]["omega_body_deg_s"][0].as_float(),
+            Some(2.0)
+        );
+    }
+
+    #[test]
     fn bad_paths_say_why() {
         let mut d = doc();
         let e = set(&mut d, "target.initial.r_w_m[3]", 1.0.into()).unwrap_err();
         assert!(e.contains("out of range"), "{e}");
-        let e = set(&mut d, "target.initial.v_w_m_s[0]", 1.0.into()).unwrap_err();
+        let e = set(&mut d, "chaser.initial.q_deg[0]", 1.0.into()).unwrap_err();
         assert!(e.contains("not set"), "{e}");
+        let e = set(&mut d, "target.initial.v_w_m_s[3]", 1.0.into()).unwrap_err();
+        assert!(e.contains("out of range"), "{e}");
         assert!(set(&mut d, "target..x", 1.0.into()).is_err());
         assert!(set(&mut d, "target.initial.r_w_m[x]", 1.0.into()).is_err());
         let e = set(&mut d, "target.initial.r_w_m.x", 1.0.into()).unwrap_err();

@@ -1,8 +1,10 @@
 //! The campaign file: `name`, `scenario` (relative to the campaign file), `runs` per grid cell,
-//! `seed`, `success_spin_ratio` (what counts as a success), and `[vary]`: dotted scenario key paths, each with a distribution (`uniform`,
-//! `normal` with an optional `truncate`, or `grid`), kept in file order. Every distribution is
-//! checked against the key's valid range before anything is sampled ([`bounds`]: the
-//! scenario's range table, and the `[uncertainty]` keys' own bounds).
+//! `seed`, `success_spin_ratio` (what counts as a success), and `[vary]`: dotted scenario key
+//! paths, each with a distribution (`uniform`, `normal` with an optional `truncate`, or `grid`
+//! of numbers, strings, booleans or arrays of numbers: a whole vector such as
+//! `target.initial.omega_deg_s`), kept in file order. Every distribution is checked against
+//! the key's valid range before anything is sampled ([`bounds`]: the scenario's range table,
+//! and the `[uncertainty]` keys' own bounds).
 //!
 //! Owns the syntax and the static checks; what a key means is the scenario loader's.
 
@@ -87,6 +89,20 @@ impl From<Dist> for DistSec {
     }
 }
 
+/// Whether `v` is a non-empty array of numbers (or of such arrays: a matrix).
+fn numbers(v: &serde_json::Value) -> bool {
+    v.as_array()
+        .is_some_and(|a| !a.is_empty() && a.iter().all(|x| x.is_number() || numbers(x)))
+}
+
+/// Every number of a grid value (itself, or the entries of an array).
+fn leaves(v: &serde_json::Value, out: &mut Vec<f64>) {
+    match v {
+        serde_json::Value::Array(a) => a.iter().for_each(|x| leaves(x, out)),
+        v => out.extend(v.as_f64()),
+    }
+}
+
 impl TryFrom<DistSec> for Dist {
     type Error = String;
     fn try_from(sec: DistSec) -> Result<Self, String> {
@@ -98,9 +114,9 @@ impl TryFrom<DistSec> for Dist {
             }),
             (None, None, Some(g)) if sec.truncate.is_none() => {
                 for v in &g {
-                    if !(v.is_number() || v.is_string() || v.is_boolean()) {
+                    if !(v.is_number() || v.is_string() || v.is_boolean() || numbers(v)) {
                         return Err(format!(
-                            "grid values are numbers, strings or booleans (got {v})"
+                            "grid values are numbers, strings, booleans or arrays of numbers (got {v})"
                         ));
                     }
                 }
@@ -258,10 +274,17 @@ fn check_dist(key: &str, d: &Dist) -> Result<(), String> {
                 return Err("grid = [] is empty: give at least one value".into());
             }
             for v in values {
-                if let Some(x) = v.as_f64() {
-                    if !inside(x, b) {
-                        return Err(out(format!("grid value {x}")));
-                    }
+                let mut xs = Vec::new();
+                leaves(v, &mut xs);
+                if let Some(x) = xs.iter().find(|x| !inside(**x, b)) {
+                    return Err(out(format!(
+                        "grid value {}",
+                        if v.is_array() {
+                            format!("{v} (its entry {x})")
+                        } else {
+                            x.to_string()
+                        }
+                    )));
                 }
             }
         }
@@ -330,6 +353,12 @@ pub fn parse(text: &str, file: &str, stem: &str) -> Result<CampaignDef, LoadErro
             .get(&key)
             .cloned()
             .unwrap_or(toml::Value::Boolean(false));
+        if key == "uncertainty.seed" {
+            return Err(field(
+                &name,
+                "each run's noise seed is drawn from the campaign's `seed` and its index (the `seed` column): vary the campaign's `seed` instead".into(),
+            ));
+        }
         let dist = Dist::deserialize(value).map_err(|e| field(&name, first_line(e.message())))?;
         check_dist(&key, &dist).map_err(|r| field(&name, r))?;
         if let Dist::Grid(g) = &dist {
@@ -448,6 +477,21 @@ seed = 7
                 "keeps",
             ),
             ("runs = 1000001\n", "runs", "at most"),
+            (
+                "[vary]\n\"uncertainty.seed\" = { grid = [1, 2] }\n",
+                "uncertainty.seed",
+                "campaign's `seed`",
+            ),
+            (
+                "[vary]\n\"target.mass_kg\" = { grid = [[1.0, -2.0]] }\n",
+                "target.mass_kg",
+                "its entry -2",
+            ),
+            (
+                "[vary]\n\"a.b\" = { grid = [[]] }\n",
+                "a.b",
+                "arrays of numbers",
+            ),
         ];
         for (text, key, reason) in cases {
             let e = p(&format!("{base}{text}")).unwrap_err();

@@ -121,6 +121,19 @@ impl Campaign {
             .file_stem()
             .map_or("campaign".into(), |s| s.to_string_lossy().into_owned());
         let def = file::parse(&text, &file, &stem)?;
+        if let (Some(k), Some(_)) = (
+            controller,
+            def.vary.iter().find(|v| v.key == "controller.kind"),
+        ) {
+            return Err(field(
+                &file,
+                "vary.\"controller.kind\"",
+                format!(
+                    "varies the controller, and --controller {} would override it in every run: give one or the other",
+                    k.name()
+                ),
+            ));
+        }
         let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let sc_path: PathBuf = dir.join(&def.scenario);
         let scenario_file = sc_path.display().to_string();

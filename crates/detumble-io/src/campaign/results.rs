@@ -180,7 +180,11 @@ fn key_cells(def: &CampaignDef, r: &Realised) -> Vec<Cell> {
 /// The row of a run that ended with `s`.
 pub fn row(def: &CampaignDef, r: &Realised, s: &Summary) -> Vec<Cell> {
     let mut out = key_cells(def, r);
-    let reason = s.abort_reason.clone().or_else(|| s.invalid_reason.clone());
+    // An invalid run's reason is its guard's (a watchdog may have aborted it too).
+    let reason = match s.outcome {
+        Outcome::Invalid => s.invalid_reason.clone().or_else(|| s.abort_reason.clone()),
+        _ => s.abort_reason.clone().or_else(|| s.invalid_reason.clone()),
+    };
     let success =
         s.outcome == Outcome::Finished && s.spin_ratio.is_some_and(|x| x <= def.success_spin_ratio);
     out.extend([

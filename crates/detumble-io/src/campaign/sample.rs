@@ -67,6 +67,7 @@ pub fn grid_value(v: &serde_json::Value) -> toml::Value {
             Some(i) => toml::Value::Integer(i),
             None => toml::Value::Float(n.as_f64().unwrap_or(f64::NAN)),
         },
+        serde_json::Value::Array(a) => toml::Value::Array(a.iter().map(grid_value).collect()),
         // Refused when the campaign is read.
         other => toml::Value::String(other.to_string()),
     }

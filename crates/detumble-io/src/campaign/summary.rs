@@ -122,7 +122,8 @@ pub struct Stats {
     pub median_spin: Option<f64>,
     /// Per varied key.
     pub keys: Vec<KeyStats>,
-    /// Over the first two grid keys (or binned random keys), if two keys vary.
+    /// Over the first two grid keys (or binned random keys) with more than one value, if two
+    /// keys vary.
     pub map: Option<SuccessMap>,
     /// Every run's spin ratio and success, for the histogram.
     pub spins: Vec<(f64, bool)>,
@@ -290,11 +291,13 @@ pub fn stats(info: &CampaignInfo, t: &Table) -> Stats {
             }
         })
         .collect();
-    // The map: grid keys first, then random ones, in file order.
+    // The map: grid keys first, then random ones, in file order; a key with one value (a
+    // constant of the campaign) maps nothing.
+    let varies = |i: &usize| keys[*i].groups.len() > 1;
     let mut order: Vec<usize> = (0..keys.len())
-        .filter(|i| keys[*i].kind == "grid")
+        .filter(|i| keys[*i].kind == "grid" && varies(i))
         .collect();
-    order.extend((0..keys.len()).filter(|i| keys[*i].kind != "grid"));
+    order.extend((0..keys.len()).filter(|i| keys[*i].kind != "grid" && varies(i)));
     let map = (order.len() >= 2).then(|| {
         let (x, y) = (order[0], order[1]);
         let rates =

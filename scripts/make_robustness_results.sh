@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Remakes the README's robustness results: runs campaigns/robustness_planar.toml and
+# campaigns/noise_planar.toml on 2 threads, copies their success maps and summaries into
+# campaigns/results/ and prints the README's tables (scripts/campaign_table.py).
+#   bash scripts/make_robustness_results.sh
+# A sweep exits 3 when some runs are invalid (their rows are written like any other): that is
+# a result here, not a failure of the script.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=target/robustness
+rm -rf "$out"
+cargo build --release -p detumble-cli
+bin=target/release/detumble
+sweep() {
+    local status=0
+    "$bin" sweep "campaigns/$1.toml" --out "$out/$1" --jobs 2 || status=$?
+    if [ "$status" != 0 ] && [ "$status" != 3 ]; then exit "$status"; fi
+}
+sweep robustness_planar
+sweep noise_planar
+mkdir -p campaigns/results
+for c in robustness_planar noise_planar; do
+    cp "$out/$c/plots/success_map.png" "campaigns/results/${c}_success_map.png"
+    cp "$out/$c/summary.txt" "campaigns/results/${c}_summary.txt"
+done
+table=scripts/campaign_table.py
+r=$out/robustness_planar/results.csv
+echo; echo "success by controller and delay (all stiffness, mass and inertia errors):"
+python3 "$table" "$r" controller.kind uncertainty.delay_s
+echo; echo "hybrid, by stiffness error and delay:"
+python3 "$table" "$r" uncertainty.contact_stiffness_error uncertainty.delay_s controller.kind=hybrid
+echo; echo "noise: pose noise x force noise (all encoder noise levels):"
+python3 "$table" "$out/noise_planar/results.csv" uncertainty.state_noise.position_m uncertainty.force_noise_n
+echo; echo "noise: pose noise x encoder noise:"
+python3 "$table" "$out/noise_planar/results.csv" uncertainty.state_noise.position_m uncertainty.joint_noise.angle_rad
