@@ -29,7 +29,8 @@ echo; echo "success by controller and delay (all stiffness, mass and inertia err
 python3 "$table" "$r" controller.kind uncertainty.delay_s
 echo; echo "hybrid, by stiffness error and delay:"
 python3 "$table" "$r" uncertainty.contact_stiffness_error uncertainty.delay_s controller.kind=hybrid
-echo; echo "noise: pose noise x force noise (all encoder noise levels):"
-python3 "$table" "$out/noise_planar/results.csv" uncertainty.state_noise.position_m uncertainty.force_noise_n
-echo; echo "noise: pose noise x encoder noise:"
-python3 "$table" "$out/noise_planar/results.csv" uncertainty.state_noise.position_m uncertainty.joint_noise.angle_rad
+n=$out/noise_planar/results.csv
+echo; echo "noise: pose noise x force noise, encoders exact:"
+python3 "$table" "$n" uncertainty.state_noise.position_m uncertainty.force_noise_n uncertainty.joint_noise.angle_rad=0.0
+echo; echo "noise: encoder noise x force noise (all pose noise levels):"
+python3 "$table" "$n" uncertainty.joint_noise.angle_rad uncertainty.force_noise_n

@@ -39,6 +39,10 @@ fn a_perfect_section_is_the_plain_run_bit_for_bit() {
         ("uncertainty.delay_s", 0.0.into()),
         ("uncertainty.force_noise_n", 0.0.into()),
         ("uncertainty.state_noise.position_m", 0.0.into()),
+        ("uncertainty.state_noise.angle_rad", 0.0.into()),
+        ("uncertainty.state_noise.velocity_m_s", 0.0.into()),
+        ("uncertainty.state_noise.rate_rad_s", 0.0.into()),
+        ("uncertainty.joint_noise.angle_rad", 0.0.into()),
         ("uncertainty.joint_noise.rate_rad_s", 0.0.into()),
         ("uncertainty.seed", 12345.into()),
     ]);
@@ -140,4 +144,56 @@ fn bad_values_are_refused_naming_the_key() {
     assert!(e.contains("bias_n"), "{e}");
     let e = err("uncertainty.seed", (-3).into());
     assert!(e.contains("seed"), "{e}");
+}
+
+/// `[chaser] torque_limit_nm` is the plant's saturation: every joint clips at the smaller of it
+/// and the URDF effort; a limit above the efforts changes nothing, bit for bit, and one below
+/// the commanded peak changes the run.
+#[test]
+fn torque_limit_nm_is_the_plants_saturation() {
+    let plain = load_scenario(&path()).unwrap();
+    let efforts: Vec<f64> = plain
+        .model
+        .chaser
+        .joints
+        .iter()
+        .map(|j| j.limits.effort)
+        .collect();
+    let high = with(&[("chaser.torque_limit_nm", 1e6.into())]);
+    let e: Vec<f64> = high
+        .model
+        .chaser
+        .joints
+        .iter()
+        .map(|j| j.limits.effort)
+        .collect();
+    assert_eq!(e, efforts);
+    assert_eq!(run(&high), run(&plain));
+    // The commanded peak of the plain run.
+    let built = plain.build_controller(ControllerKind::Hybrid).unwrap();
+    let mut peak = 0.0f64;
+    let mut watch = |s: &detumble_core::sim::Sample<'_>| {
+        peak = s.command.tau.iter().fold(peak, |m, t| m.max(t.abs()));
+        std::ops::ControlFlow::Continue(())
+    };
+    run_detached(
+        &plain,
+        built.controller,
+        built.params.as_ref(),
+        &mut [&mut watch],
+    )
+    .unwrap();
+    assert!(
+        peak > 0.0 && efforts.iter().all(|e| peak < *e),
+        "{peak} {efforts:?}"
+    );
+    let low = with(&[("chaser.torque_limit_nm", (0.5 * peak).into())]);
+    assert!(
+        low.model
+            .chaser
+            .joints
+            .iter()
+            .all(|j| j.limits.effort.to_bits() == (0.5 * peak).to_bits())
+    );
+    assert_ne!(run(&low), run(&plain));
 }
