@@ -226,6 +226,9 @@ impl HybridController {
         if !self.sup.reach_gate(self.telemetry[8], q) {
             return false;
         }
+        if !self.p.planar() && !self.sup.progress_gate(m.target.omega_t_w.norm(), m.t, q) {
+            return false;
+        }
         self.limits.is_empty() || self.sup.joint_gate(q, &m.chaser.qd, &self.limits)
     }
 
@@ -405,9 +408,13 @@ impl HybridController {
             let ap = &self.p.approach;
             let radius = self.bound_radius + ap.retreat_margin_m + self.p.tip_radius;
             let speed = ap.transit_speed_m_s;
+            // Off the face first: as far as the tip is in, plus the standoff.
+            let n_w = b.a_t_w * self.task.n_t;
+            let depth = (-self.task.relative(b).z).max(0.0);
+            let back = (n_w, depth + ap.standoff_m);
             let r = self
                 .retreat
-                .get_or_insert_with(|| Retreat::new(b, radius, speed, m.t));
+                .get_or_insert_with(|| Retreat::new(b, radius, speed, m.t, back));
             let g = &self.p.gains;
             let xdd = r.command(
                 b,

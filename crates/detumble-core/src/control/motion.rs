@@ -155,11 +155,24 @@ pub struct Retreat {
     att: Matrix3<f64>,
     t0: f64,
     duration: f64,
+    /// Outward normal of the face the tip was on and how far to back off it first, m.
+    back: (Vector3<f64>, f64),
 }
+
+/// Time to back off the face first, s.
+const BACK_OFF_S: f64 = 0.3;
 
 impl Retreat {
     /// From the measured bodies at the stop, to `radius` m from the target's CoM at `speed`.
-    pub fn new(b: &Bodies, radius: f64, speed: f64, t0: f64) -> Self {
+    /// `back` is the outward normal (inertial) of the face the tip is on or near and how far
+    /// to back off along it first (a radial move alone lets the turning face push the tip).
+    pub fn new(
+        b: &Bodies,
+        radius: f64,
+        speed: f64,
+        t0: f64,
+        back: (Vector3<f64>, f64),
+    ) -> Self {
         let start = b.p_h_w - b.r_t_w;
         let dir = start.try_normalize(1e-9).unwrap_or_else(Vector3::x);
         let goal = if start.norm() >= radius {
@@ -173,6 +186,7 @@ impl Retreat {
             goal,
             att: b.a_h_w,
             t0,
+            back,
         }
     }
 
@@ -180,8 +194,11 @@ impl Retreat {
     /// retreat reference at time `t`.
     pub fn command(&self, b: &Bodies, t: f64, pos: (f64, f64), att: (f64, f64)) -> Vector6<f64> {
         let s = smooth((t - self.t0) / self.duration);
-        let rel = self.start + (self.goal - self.start) * s;
-        let a = (b.r_t_w + rel - b.p_h_w) * pos.0 + (b.v_t_w - b.v_h_w) * pos.1;
+        let u = ((t - self.t0) / BACK_OFF_S).clamp(0.0, 1.0);
+        let back = self.back.0 * (self.back.1 * smooth(u));
+        let back_dot = self.back.0 * (self.back.1 * 6.0 * u * (1.0 - u) / BACK_OFF_S);
+        let rel = self.start + (self.goal - self.start) * s + back;
+        let a = (b.r_t_w + rel - b.p_h_w) * pos.0 + (b.v_t_w + back_dot - b.v_h_w) * pos.1;
         let e = rotation_log(&(self.att * b.a_h_w.transpose()));
         let al = e * att.0 - b.omega_h_w * att.1;
         Vector6::new(a.x, a.y, a.z, al.x, al.y, al.z)
@@ -254,7 +271,7 @@ mod tests {
         let r = bounding_radius(&g);
         assert_relative_eq!(r, 0.5f64.hypot(0.4).hypot(0.3), epsilon = 1e-12);
         let b = bodies();
-        let rt = Retreat::new(&b, r + 0.3, 0.05, 0.0);
+        let rt = Retreat::new(&b, r + 0.3, 0.05, 0.0, (Vector3::x(), 0.0));
         assert!((rt.goal.norm() - (r + 0.3)).abs() < 1e-12);
         let a = rt.command(&b, 1e9, (16.0, 8.0), (16.0, 8.0));
         assert!(a[0] < 0.0, "pulls the tip away from the target: {a}");

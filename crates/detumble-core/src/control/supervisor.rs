@@ -159,7 +159,13 @@ pub struct Supervisor {
     abort: Option<AbortReason>,
     /// The end to report on this sample.
     pending: Option<End>,
+    /// Since when the spin has not fallen below [`PROGRESS`] of what it was then: (t, spin).
+    progress: Option<(f64, f64)>,
 }
+
+/// A spin below this fraction of the reference counts as progress (see
+/// [`Supervisor::progress_gate`]).
+pub const PROGRESS: f64 = 0.9;
 
 impl Supervisor {
     /// A supervisor for an arm of `n` joints whose reach is `reach_max` m; the job is done
@@ -197,6 +203,7 @@ impl Supervisor {
             holding: false,
             abort: None,
             pending: None,
+            progress: None,
         }
     }
 
@@ -454,6 +461,26 @@ impl Supervisor {
             let why = format!(
                 "no reachable point brakes the spin with efficiency eta >= {} for {} s",
                 self.sel.eta_min, self.sel.max_wait_s
+            );
+            return self.stall(q, spin, &why);
+        }
+        true
+    }
+
+    /// Progress watchdog of a push cycle that may go on forever (a chosen point that keeps
+    /// recovering a little efficiency): STALLED when the spin has not fallen by 10 % for
+    /// `max_wait_s`. Returns false when the controller stopped.
+    pub fn progress_gate(&mut self, spin: f64, t: f64, q: &DVector<f64>) -> bool {
+        let (t0, s0) = *self.progress.get_or_insert((t, spin));
+        if spin < PROGRESS * s0 {
+            self.progress = Some((t, spin));
+            return true;
+        }
+        if t - t0 > self.sel.max_wait_s {
+            let why = format!(
+                "the spin fell by less than {:.0} % in {} s",
+                (1.0 - PROGRESS) * 100.0,
+                self.sel.max_wait_s
             );
             return self.stall(q, spin, &why);
         }
