@@ -36,6 +36,7 @@
 
 mod common;
 
+use detumble_io::urdf::MAX_URDF_BYTES;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -382,20 +383,24 @@ fn generate(name: &str, input: Option<&Path>, tmp: &Path, root: &Path) -> Result
             ("many_elements.urdf", text.into_bytes())
         }
         "huge_file" => {
-            // 17 MiB, one over the 16 MiB limit, most of it a comment.
+            // 1 MiB over the size limit, most of it a comment.
             let text = format!(
                 "<robot name=\"huge\"><!-- {} --></robot>\n",
-                "x".repeat(17 << 20)
+                "x".repeat(MAX_URDF_BYTES + (1 << 20))
             );
             ("huge_file.urdf", text.into_bytes())
         }
         "big_comment" => {
-            // 15 MiB, under the limit: a valid model must still load (and quickly).
-            let text = planar().replacen(
+            // The size limit exactly, nearly all of it a comment: a valid model must still
+            // load (and quickly).
+            let model = planar();
+            let fill = MAX_URDF_BYTES - model.len() - "<!--  -->\n  ".len();
+            let text = model.replacen(
                 "<link name=\"base\">",
-                &format!("<!-- {} -->\n  <link name=\"base\">", "x".repeat(15 << 20)),
+                &format!("<!-- {} -->\n  <link name=\"base\">", "x".repeat(fill)),
                 1,
             );
+            assert_eq!(text.len(), MAX_URDF_BYTES);
             ("big_comment.urdf", text.into_bytes())
         }
         "binary" => {

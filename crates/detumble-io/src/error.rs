@@ -76,7 +76,7 @@ pub enum LoadError {
     TooLarge {
         /// Path.
         file: String,
-        /// The limit, human-readable (`16 MiB (16777216 bytes)`).
+        /// The limit, human-readable (`4 MiB (4194304 bytes)`).
         limit: String,
     },
     /// A TOML/JSON syntax or schema error at a known place (`file:line:col`).

@@ -248,6 +248,46 @@ fn largest_inputs_within_the_limits_are_fast() {
             .map_err(|e| e.to_string())
     };
     fast("urdf: chain at MAX_JOINTS", chaser_with_tip, &chain).expect("the chain loads");
+    // Files of exactly the size limit in the two slowest ways measured (fuzz/README.md: at the
+    // old 16 MiB limit 2.0 s and 2.8 s per load): ignored elements with long attributes (a
+    // quarter of the element limit here, whose cost is per element: the element limit itself,
+    // 0.4 s in release, is timed by fuzz/time_limit_inputs.py), and one <mass value> padded
+    // with spaces. One loader call each.
+    let chaser: fn(&[u8]) -> harness::Outcome = |data| {
+        let text = std::str::from_utf8(data).map_err(|e| e.to_string())?;
+        detumble_io::urdf::chaser_from_str(text, "big.urdf", None)
+            .map(drop)
+            .map_err(|e| e.to_string())
+    };
+    let max = detumble_io::urdf::MAX_URDF_BYTES;
+    let link = format!("<link name=\"base\">{inertial}</link>");
+    let elements = detumble_io::urdf::limits::MAX_ELEMENTS / 4;
+    let head = format!("<robot name=\"r\">{link}");
+    let attr = (max - head.len() - "</robot>".len()) / elements - "<gazebo a=\"\"/>".len();
+    let mut big = head + &format!("<gazebo a=\"{}\"/>", "x".repeat(attr)).repeat(elements);
+    big.push_str(&" ".repeat(max - big.len() - "</robot>".len()));
+    big.push_str("</robot>");
+    assert_eq!(big.len(), max);
+    fast("urdf: ignored elements at the size limit", chaser, &big)
+        .expect("a model padded with ignored elements loads");
+    let unpadded = format!("<robot name=\"r\">{link}</robot>");
+    let padded = unpadded.replacen(
+        "<mass value=\"",
+        &format!("<mass value=\"{}", " ".repeat(max - unpadded.len())),
+        1,
+    );
+    assert_eq!(padded.len(), max);
+    let _ = fast(
+        "urdf: <mass value> padded to the size limit",
+        chaser,
+        &padded,
+    );
+    let over = format!("{padded} ");
+    let refused = fast("urdf: one byte over the size limit", chaser, &over);
+    assert!(
+        refused.as_ref().is_err_and(|e| e.contains("larger than")),
+        "{refused:?}"
+    );
     // A state with a million joint angles.
     let q = vec!["0.1"; 1_000_000].join(",");
     let state = format!(

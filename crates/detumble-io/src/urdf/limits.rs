@@ -2,10 +2,12 @@
 //! documentation agree. Each is generous for any real robot and far from where the loader or the
 //! dynamics would break (stack overflow, memory, overflow to `inf`, a NaN in a matrix).
 
-/// Largest URDF file, bytes (16 MiB). The shipped models are 2-5 KiB; a 1,000-joint chain with
+/// Largest URDF file, bytes (4 MiB). The shipped models are 2-5 KiB; a 1,000-joint chain with
 /// visuals, collisions and limits is about 1 MiB. The file is read through a `take` of this
-/// size, so not even a never-ending input (`/dev/zero`, a pipe) is read further.
-pub const MAX_URDF_BYTES: usize = 16 << 20;
+/// size, so not even a never-ending input (`/dev/zero`, a pipe) is read further. Every load of
+/// a file this large stays under a second (fuzz/README.md has the measurements: at 16 MiB a
+/// comment, whitespace or one long attribute took 1.2-2.8 s).
+pub const MAX_URDF_BYTES: usize = 4 << 20;
 
 /// Deepest element nesting. URDF itself needs 5 (`robot > link > visual > material > color`);
 /// vendor extensions inside `<gazebo>` rarely exceed 10. urdf-rs parses recursively and
@@ -18,7 +20,7 @@ pub const MAX_ELEMENTS: usize = 100_000;
 /// Most XML namespace declarations (`xmlns:x="..."`) in scope at any element. URDF uses none;
 /// xacro leftovers and vendor extensions a handful. Both xml-rs and urdf-rs copy every
 /// namespace in scope into every element they read, so the cost is elements × declarations:
-/// 40,000 declarations on `<robot>` took 3 s, the 800,000 that fit in the size limit 28 s.
+/// 40,000 declarations on `<robot>` took 3 s, the 800,000 that fit in 16 MiB 28 s.
 pub const MAX_NAMESPACES: usize = 64;
 
 /// Most `<joint>` elements (fixed ones included). The dynamics work on dense (6+n)×(6+n)
