@@ -145,18 +145,45 @@ fn number(x: f64, path: &str, key: &str) -> Result<(), (String, String)> {
     Ok(())
 }
 
-/// The table as Markdown rows (`| key or suffix | range | unit |`), for the README.
+/// The table in Markdown (`| key or unit suffix | allowed | unit |`), rules in the order they
+/// are tried, and a last row for numbers under no rule. The README's table is this text
+/// (`crates/detumble-cli/tests/docs_are_true.rs` checks it).
 pub fn markdown() -> String {
-    let mut out = String::from("| key or unit suffix | allowed |\n|---|---|\n");
+    let mut out = String::from("| key or unit suffix | allowed | unit |\n|---|---|---|\n");
     for r in RULES {
         let range = if r.abs {
-            format!("\\|x\\| ≤ {:e}", r.max)
+            format!("\\|x\\| ≤ {}", number_text(r.max))
         } else {
-            format!("{:e} ≤ x ≤ {:e}", r.min, r.max)
+            format!("{} ≤ x ≤ {}", number_text(r.min), number_text(r.max))
         };
-        out.push_str(&format!("| `{}` | {range} {} |\n", r.key, r.unit));
+        out.push_str(&format!("| `{}` | {range} | {} |\n", r.key, r.unit));
     }
+    out.push_str(&format!(
+        "| any other number | \\|x\\| ≤ {} |  |\n",
+        number_text(ANY)
+    ));
     out
+}
+
+/// A bound as a reader wants it: `0`, `1`, `10`, `1000`, `1e-3`, `1e7`, `1.5`; a converted
+/// bound (`1e3 deg/s` in rad/s) to four digits, `17.45…`.
+fn number_text(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    let sci = format!("{x:e}");
+    let (mantissa, exp) = sci.split_once('e').expect("`{:e}` has an exponent");
+    let exp: i32 = exp.parse().expect("an integer exponent");
+    let plain = (-2..=3).contains(&exp);
+    if mantissa.len() <= 4 {
+        if plain { format!("{x}") } else { sci }
+    } else if plain {
+        let digits = (3 - exp).max(0) as usize;
+        format!("{x:.digits$}…")
+    } else {
+        let m = format!("{x:.3e}");
+        m.replacen('e', "…e", 1)
+    }
 }
 
 #[cfg(test)]
@@ -198,5 +225,28 @@ mod tests {
         assert_eq!(rule_for("r_w_m").unwrap().key, "_m");
         assert_eq!(rule_for("accel_m_s2").unwrap().key, "_m_s2");
         assert!(markdown().contains("`_kg`"));
+    }
+
+    #[test]
+    fn bounds_read_as_written() {
+        let t = |x: f64| number_text(x);
+        assert_eq!(t(0.0), "0");
+        assert_eq!(t(1.0), "1");
+        assert_eq!(t(1e3), "1000");
+        assert_eq!(t(1e4), "1e4");
+        assert_eq!(t(1e-3), "1e-3");
+        assert_eq!(t(1e-9), "1e-9");
+        assert_eq!(t(1.5), "1.5");
+        assert_eq!(t(0.5), "0.5");
+        assert_eq!(t(1e3f64.to_radians()), "17.45…");
+        assert_eq!(t(1e4f64.to_radians()), "174.5…");
+        assert_eq!(t(std::f64::consts::PI * 1e5), "3.142…e5");
+        let md = markdown();
+        assert!(md.contains("| `_kg` | 1e-3 ≤ x ≤ 1e7 | kg |"), "{md}");
+        assert!(md.contains("| `_deg_s` | \\|x\\| ≤ 1000 | deg/s |"), "{md}");
+        assert!(
+            md.ends_with("| any other number | \\|x\\| ≤ 1e12 |  |\n"),
+            "{md}"
+        );
     }
 }
