@@ -9,7 +9,9 @@ use detumble::{ControllerKind, Sample, Simulation, load_scenario};
 use std::ops::ControlFlow;
 use std::path::Path;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// Steps the whole run, printing as it goes; returns the simulation at its end (the
+/// integration test calls this).
+pub fn run() -> Result<Simulation, Box<dyn std::error::Error>> {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../scenarios/planar_detumble.toml"
@@ -41,6 +43,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             break;
         }
     }
+    Ok(sim)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let sim = run()?;
     match sim.end() {
         Some((end, t)) => println!("{end:?} at {t:.3} s"),
         None => println!("no end before {:.1} s", sim.state().t),

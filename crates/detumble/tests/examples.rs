@@ -1,9 +1,59 @@
 //! The examples run as part of the tests: `examples/custom_controller.rs` (a controller the
-//! example defines, in the core's loop) writes the same files as `detumble run`.
+//! example defines, in the core's loop) writes the same files as `detumble run`;
+//! `examples/step_world.rs` (the loop by hand) runs the demo to FINISHED. And the README's
+//! library example is the crate's doc-tested one.
 
 #[allow(dead_code)]
 #[path = "../../../examples/custom_controller.rs"]
 mod custom_controller;
+
+#[allow(dead_code)]
+#[path = "../../../examples/step_world.rs"]
+mod step_world;
+
+use std::path::Path;
+
+fn root() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+#[test]
+fn step_world_example_runs_the_demo_to_finished() {
+    let sim = step_world::run().unwrap();
+    let (end, t) = sim.end().expect("the hybrid controller ends the demo");
+    assert_eq!(end, &detumble::End::Finished);
+    assert!(t > 1.0 && t < sim.state().t + 1e-9, "FINISHED at {t} s");
+}
+
+/// The README's "Use it as a library" shows the crate-level example of `crates/detumble/src/lib.rs`
+/// (which `cargo test --doc` compiles and runs), word for word.
+#[test]
+fn readme_library_example_is_the_doctested_one() {
+    let lib = std::fs::read_to_string(root().join("crates/detumble/src/lib.rs")).unwrap();
+    let doc: Vec<&str> = lib
+        .lines()
+        .take_while(|l| l.starts_with("//!"))
+        .map(|l| {
+            l.strip_prefix("//! ")
+                .unwrap_or(l.trim_start_matches("//!"))
+        })
+        .collect();
+    let open = doc.iter().position(|l| *l == "```").expect("a doc example");
+    let len = doc[open + 1..].iter().position(|l| *l == "```").unwrap();
+    let example = doc[open + 1..open + 1 + len].join("\n");
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let (_, section) = readme
+        .split_once("\n## Use it as a library\n")
+        .expect("README.md has a section '## Use it as a library'");
+    let (_, code) = section
+        .split_once("```rust\n")
+        .expect("a ```rust block in that section");
+    let (code, _) = code.split_once("\n```").unwrap();
+    assert_eq!(
+        code, example,
+        "README.md's library example differs from the doc example of crates/detumble/src/lib.rs; copy it over"
+    );
+}
 
 #[test]
 fn custom_controller_example_writes_every_output_of_a_run() {
