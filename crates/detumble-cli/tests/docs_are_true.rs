@@ -12,10 +12,23 @@ fn architecture_paths_exist() {
     let mut checked = 0;
     for (i, part) in text.split('`').enumerate() {
         let looks_like_path = i % 2 == 1
-            && (part.starts_with("crates/")
-                || ["models/", "scripts/", "tests/"]
-                    .iter()
-                    .any(|p| part.starts_with(p)));
+            && [
+                "crates/",
+                "models/",
+                "scripts/",
+                "tests/",
+                "examples/",
+                "fuzz/",
+                "python/",
+                "deploy/",
+                "campaigns/",
+                "scenarios/",
+                "docs/",
+                "assets/",
+                ".ci/",
+            ]
+            .iter()
+            .any(|p| part.starts_with(p));
         if looks_like_path {
             assert!(
                 root().join(part).exists(),
@@ -24,7 +37,7 @@ fn architecture_paths_exist() {
             checked += 1;
         }
     }
-    assert!(checked >= 10, "only {checked} paths found");
+    assert!(checked >= 50, "only {checked} paths found");
 }
 
 #[test]
