@@ -11,9 +11,10 @@ use detumble_io::LoadError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// The exit codes, as `--help` and the README list them.
+/// The exit codes, as `--help` and the README list them (each line within 100 columns, where
+/// clap wraps help text when its `wrap_help` feature is on).
 pub const EXIT_CODES: &str = "Exit codes:
-  0    a valid run, whatever its outcome (finished, stalled, aborted by a controller watchdog, timeout)
+  0    a valid run, any outcome (finished, stalled, aborted by a controller watchdog, timeout)
   1    `demo` ran validly but did not finish
   2    input refused before simulating (bad file, key, range, locked or foreign --out)
   3    a run invalid: a guard found its own invariants broken (`compare`: any of its runs)

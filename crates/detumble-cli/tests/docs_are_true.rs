@@ -121,22 +121,35 @@ fn readme_tables_are_the_generated_ones() {
 }
 
 /// The exit codes of `detumble --help` (`  CODE  meaning` lines after `Exit codes:`) as a
-/// Markdown table.
+/// Markdown table. A line clap wrapped (it does at 100 columns when its `wrap_help` feature is
+/// on, as a workspace build's feature unification makes it) continues the meaning before it.
 fn exit_code_table(help: &str) -> String {
     let (_, codes) = help
         .split_once("Exit codes:\n")
         .expect("`detumble --help` lists the exit codes");
-    let mut out = String::from("| code | meaning |\n|---:|---|\n");
-    let mut n = 0;
+    let mut rows: Vec<(String, String)> = Vec::new();
     for line in codes.lines().take_while(|l| !l.trim().is_empty()) {
-        let (code, meaning) = line
+        let (head, rest) = line
             .trim()
             .split_once(char::is_whitespace)
-            .unwrap_or_else(|| panic!("an exit-code line without a meaning: '{line}'"));
-        assert!(code.parse::<u8>().is_ok(), "not an exit code: '{line}'");
-        out.push_str(&format!("| {code} | {} |\n", meaning.trim()));
-        n += 1;
+            .unwrap_or((line.trim(), ""));
+        match (head.parse::<u8>(), rows.last_mut()) {
+            (Ok(_), _) => rows.push((head.to_string(), rest.trim().to_string())),
+            (Err(_), Some((_, meaning))) => {
+                meaning.push(' ');
+                meaning.push_str(line.trim());
+            }
+            (Err(_), None) => panic!("not an exit code: '{line}'"),
+        }
     }
-    assert!(n >= 6, "only {n} exit codes in --help");
+    assert!(rows.len() >= 6, "only {} exit codes in --help", rows.len());
+    let mut out = String::from("| code | meaning |\n|---:|---|\n");
+    for (code, meaning) in &rows {
+        assert!(
+            7 + meaning.chars().count() <= 100,
+            "exit code {code}: keep its line of EXIT_CODES (crates/detumble-cli/src/main.rs) within 100 columns, where clap wraps `--help`"
+        );
+        out.push_str(&format!("| {code} | {meaning} |\n"));
+    }
     out
 }
