@@ -17,8 +17,9 @@ pub const EXIT_CODES: &str = "Exit codes:
   0    a valid run, any outcome (finished, stalled, aborted by a controller watchdog, timeout)
   1    `demo` ran validly but did not finish
   2    input refused before simulating (bad file, key, range, locked or foreign --out)
-  3    a run invalid: a guard found its own invariants broken (`compare`: any of its runs)
-  4    I/O or internal error (disk full, unwritable directory)
+  3    a run invalid: a guard found its own invariants broken (`compare`, `sweep`, `merge`: any
+       of its runs; a campaign writes every row and output first)
+  4    I/O or internal error (disk full, unwritable directory; a campaign run that panicked)
   130  interrupted (SIGINT/SIGTERM); what was written is kept";
 
 #[derive(Parser)]
@@ -66,9 +67,13 @@ enum Command {
     },
     /// The planar detumbling demo (method.md section 6) with the hybrid controller: every output.
     Demo {
-        /// Output directory.
-        #[arg(long, default_value = "detumble-demo")]
-        out: PathBuf,
+        /// Which demo: `planar` (the paper's case) or `spatial` (a 7-DOF chaser detumbling a
+        /// non-principal 3D tumble, pushing at the points it picks).
+        #[arg(value_enum, default_value = "planar")]
+        which: run::DemoKind,
+        /// Output directory [default: detumble-demo, or detumble-demo-spatial].
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Scenario to use instead of the built-in scenarios/planar_detumble.toml.
         #[arg(long)]
         scenario: Option<PathBuf>,
@@ -232,11 +237,15 @@ fn main() -> ExitCode {
             allow_large,
         } => run::run(&scenario, &out, controller.as_deref(), quiet, allow_large),
         Command::Demo {
+            which,
             out,
             scenario,
             quiet,
             allow_large,
-        } => run::demo(scenario.as_deref(), &out, quiet, allow_large),
+        } => {
+            let out = out.unwrap_or_else(|| PathBuf::from(which.default_dir()));
+            run::demo(which, scenario.as_deref(), &out, quiet, allow_large)
+        }
         Command::Compare {
             scenario,
             out,
