@@ -121,14 +121,19 @@ fn readme_tables_are_the_generated_ones() {
 }
 
 /// The exit codes of `detumble --help` (`  CODE  meaning` lines after `Exit codes:`) as a
-/// Markdown table. A line clap wrapped (it does at 100 columns when its `wrap_help` feature is
-/// on, as a workspace build's feature unification makes it) continues the meaning before it.
+/// Markdown table. A line that does not start with a code (wrapped in `EXIT_CODES`, or by
+/// clap, which wraps at 100 columns when its `wrap_help` feature is on, as a workspace build's
+/// feature unification makes it) continues the meaning before it.
 fn exit_code_table(help: &str) -> String {
     let (_, codes) = help
         .split_once("Exit codes:\n")
         .expect("`detumble --help` lists the exit codes");
     let mut rows: Vec<(String, String)> = Vec::new();
     for line in codes.lines().take_while(|l| !l.trim().is_empty()) {
+        assert!(
+            line.chars().count() <= 100,
+            "keep every line of EXIT_CODES (crates/detumble-cli/src/main.rs) within 100 columns, where clap wraps `--help`: '{line}'"
+        );
         let (head, rest) = line
             .trim()
             .split_once(char::is_whitespace)
@@ -145,10 +150,6 @@ fn exit_code_table(help: &str) -> String {
     assert!(rows.len() >= 6, "only {} exit codes in --help", rows.len());
     let mut out = String::from("| code | meaning |\n|---:|---|\n");
     for (code, meaning) in &rows {
-        assert!(
-            7 + meaning.chars().count() <= 100,
-            "exit code {code}: keep its line of EXIT_CODES (crates/detumble-cli/src/main.rs) within 100 columns, where clap wraps `--help`"
-        );
         out.push_str(&format!("| {code} | {meaning} |\n"));
     }
     out
