@@ -12,6 +12,9 @@ around it. Conventions everywhere: SI units (m, s, kg, rad, N, N m), quaternions
 - :func:`run` simulates a scenario (built-in controller by name, or your Python callable) and
   returns a :class:`Result` (``summary``, ``timeseries``, ``diagnostics``, ``to_pandas()``);
   with ``out=`` it writes every file and picture of ``detumble run``.
+- :func:`sweep` runs a campaign (``detumble sweep``) on every core and returns its results
+  table (the rows of ``results.csv``) as a dict of numpy columns; :func:`read_results` reads
+  such a table back from a campaign directory (a sweep's, merged shards').
 """
 
 from __future__ import annotations
@@ -43,7 +46,9 @@ __all__ = [
     "Result",
     "Scenario",
     "load_scenario",
+    "read_results",
     "run",
+    "sweep",
 ]
 
 #: The built-in controllers ``run(..., controller=NAME)`` accepts.
@@ -257,8 +262,9 @@ class Result:
 
     - ``summary``: the ``summary.json`` dict (``outcome``, ``spin_ratio``, ``t_finished_s``,
       ``wall_time_s``, ``checks``, ...; JSON's ``null`` as None).
-    - ``timeseries``: ``timeseries.csv`` as column name -> 1-D array (float64; ``phase`` is
-      an array of str), the exact numbers of the file.
+    - ``timeseries``: ``timeseries.csv`` as column name -> 1-D array (float64, NaN for an
+      empty field; ``phase`` is an array of str), the exact numbers of the file (with
+      ``out=`` read back from it; without, the same values kept in memory).
     - ``diagnostics``: ``diagnostics.csv`` likewise.
     - ``out_dir``: the output directory, or None for a run without ``out=``.
     """
@@ -303,6 +309,7 @@ def run(
     *,
     controller: Union[None, str, Controller] = None,
     out: Optional[PathLike] = None,
+    allow_large: bool = False,
 ) -> Result:
     """Simulates a scenario, in Rust with the GIL released, exactly as ``detumble run``.
 
@@ -315,8 +322,13 @@ def run(
     ``out``: a directory to write every file of ``detumble run`` into (``timeseries.csv``,
     ``diagnostics.csv``, ``summary.json``, the plots, ``animation.gif``, ``replay.html``);
     claimed like the CLI's ``--out`` (refused while another run holds it, or when it holds
-    files that are not a previous run's). Without it the run writes no pictures and its
-    CSV files go to a temporary directory that is removed.
+    files that are not a previous run's). Without it nothing is written: the rows the CSV
+    files would hold are kept in memory (the same numbers), and no pictures are drawn.
+
+    ``allow_large``: a run whose CSV files would exceed 2 GB (with or without ``out``: kept
+    in memory, the rows take about as much) is refused (``ValueError`` naming
+    ``sim.log_every``, with the ``log_every`` that would fit) unless this is True, the CLI's
+    ``--allow-large``.
 
     An exception inside the controller (or a bad command: wrong length, unknown key,
     non-finite value, a ``ValueError`` naming the field) stops the run; the outputs so far
@@ -329,7 +341,7 @@ def run(
     """
     sc = scenario_or_path if isinstance(scenario_or_path, Scenario) else load_scenario(scenario_or_path)
     out_arg = None if out is None else os.fspath(out)
-    summary, ts, diag, out_dir, err = _detumble.run(sc._raw, controller, out_arg)
+    summary, ts, diag, out_dir, err = _detumble.run(sc._raw, controller, out_arg, allow_large)
     result = Result(summary, ts, diag, None if out_dir is None else pathlib.Path(out_dir))
     if err is not None:
         try:
@@ -338,3 +350,63 @@ def run(
             pass
         raise err
     return result
+
+
+def sweep(
+    campaign_path: PathLike,
+    jobs: Optional[int] = None,
+    *,
+    controller: Optional[str] = None,
+    out: Optional[PathLike] = None,
+    keep_timeseries: bool = False,
+    allow_large: bool = False,
+) -> Dict[str, np.ndarray]:
+    """Runs a campaign file, exactly as ``detumble sweep``: every run realised and validated
+    before the first starts, then the runs in parallel on ``jobs`` threads (None: every core),
+    in Rust with the GIL released. Returns the results table: column name -> 1-D numpy array,
+    the columns and rows of ``results.csv`` (``index``, ``seed``, every varied key under its
+    dotted path, ``outcome``, ``reason``, ``success``, ``spin_ratio``, ...,
+    ``wall_time_s``), one row per run by index.
+
+    Column types are those of ``campaign.json``: ``int64``, ``float64`` (NaN for an empty
+    cell: not applicable), ``bool``, ``str`` (``""`` for an empty cell). An ``int64`` or
+    ``bool`` column with empty cells (the measures of a run that failed with outcome
+    ``error``) is a ``numpy.ma.MaskedArray`` masking them. ``pandas.DataFrame(table)`` makes
+    a data frame of it.
+
+    ``controller``: a built-in controller's name for every run (the CLI's ``--controller``);
+    None: each run's scenario's. ``out``: a directory that receives the files of
+    ``detumble sweep --out`` (``results.csv``, ``campaign.json``, ``summary.txt``,
+    ``plots/``; not ``results.parquet``, which the wheel leaves out to build faster:
+    ``pandas.DataFrame(table).to_parquet(...)``), claimed like ``run``'s ``out``, so
+    ``detumble merge`` joins it with the CLI's shards. ``keep_timeseries`` (needs ``out``):
+    each run's files under ``out/runs/K/``, refused over 2 GB of CSV unless ``allow_large``
+    (the CLI's ``--allow-large``).
+
+    A failing or invalid run is a row (its ``outcome`` and ``reason``), never an exception.
+    Bad campaign input (a missing file, an unknown key path, a distribution outside a key's
+    range, ``jobs < 1``) raises ``ValueError`` (``FileNotFoundError``) naming the file and
+    the key, before any run. Ctrl-C stops the runs under way and starts no new one; the rows
+    of the runs done are kept (and written with ``out``), and ``KeyboardInterrupt`` is
+    raised with that partial table as ``exc.detumble_result``.
+    """
+    out_arg = None if out is None else os.fspath(out)
+    table, _interrupted, err = _detumble.sweep(
+        os.fspath(campaign_path), jobs, controller, out_arg, keep_timeseries, allow_large
+    )
+    if err is not None:
+        try:
+            err.detumble_result = table  # type: ignore[attr-defined]
+        except (AttributeError, TypeError):  # pragma: no cover - exceptions with __slots__
+            pass
+        raise err
+    return table
+
+
+def read_results(campaign_dir: PathLike) -> Dict[str, np.ndarray]:
+    """The results table of a campaign directory written by ``detumble sweep --out``,
+    ``detumble merge`` or :func:`sweep` with ``out=`` (its ``campaign.json`` and
+    ``results.csv``, read as ``detumble merge`` reads them): the columns and types
+    :func:`sweep` returns. ``FileNotFoundError`` when a file is missing, ``ValueError``
+    naming the file when it is not a campaign's."""
+    return _detumble.read_results(os.fspath(campaign_dir))

@@ -7,7 +7,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple, Union, final
 
 import numpy as np
 
-__all__ = ["Model", "RawScenario", "load_scenario", "run", "__version__", "BUILTIN_CONTROLLERS"]
+__all__ = ["Model", "RawScenario", "load_scenario", "run", "sweep", "read_results", "__version__", "BUILTIN_CONTROLLERS"]
 __version__: str
 BUILTIN_CONTROLLERS: List[str]
 
@@ -100,6 +100,21 @@ def run(
     scenario: RawScenario,
     controller: Union[None, str, Callable[..., Any]] = None,
     out: Optional[Union[str, os.PathLike[str]]] = None,
+    allow_large: bool = False,
 ) -> Tuple[Dict[str, Any], Dict[str, np.ndarray], Dict[str, np.ndarray], Optional[pathlib.Path], Optional[BaseException]]:
     """Runs a scenario with the GIL released: (summary, timeseries columns, diagnostics
     columns, output directory or None, the exception that stopped the run or None)."""
+
+def sweep(
+    campaign: Union[str, os.PathLike[str]],
+    jobs: Optional[int] = None,
+    controller: Optional[str] = None,
+    out: Optional[Union[str, os.PathLike[str]]] = None,
+    keep_timeseries: bool = False,
+    allow_large: bool = False,
+) -> Tuple[Dict[str, np.ndarray], bool, Optional[BaseException]]:
+    """Runs a campaign with the GIL released: (results table columns, whether an interrupt
+    cut it short, the KeyboardInterrupt that did or None)."""
+
+def read_results(dir: Union[str, os.PathLike[str]]) -> Dict[str, np.ndarray]:
+    """The results table of a campaign directory (``campaign.json``, ``results.csv``)."""

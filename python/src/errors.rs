@@ -42,3 +42,19 @@ pub fn output(e: OutputError) -> PyErr {
         e => PyOSError::new_err(e.to_string()),
     }
 }
+
+/// The output-size refusal of a run, naming the Python spelling of the CLI's `--allow-large`.
+pub fn too_large(e: LoadError) -> PyErr {
+    match e {
+        LoadError::Field {
+            file,
+            field,
+            reason,
+        } => load(LoadError::Field {
+            file,
+            field,
+            reason: reason.replace("--allow-large", "allow_large=True"),
+        }),
+        e => load(e),
+    }
+}

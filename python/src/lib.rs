@@ -9,7 +9,10 @@
 //!   as 2-D numpy arrays).
 //! - [`scenario`]: `load_scenario`, the scenario document and its dotted-path edits.
 //! - [`run`]: `run` (the loop of `detumble run` with the GIL released, into a claimed output
-//!   directory or a temporary one), the CSV files read back into numpy columns.
+//!   directory, the CSV files then read back, or with the rows kept in memory), the rows as
+//!   numpy columns.
+//! - [`sweep`]: `sweep` (the campaign of `detumble sweep` with the GIL released), the results
+//!   table as numpy columns.
 //! - [`controller`]: a Python callable as a [`detumble_core::control::Controller`].
 //! - [`convert`]: JSON/TOML values to Python and back, with the error messages that name keys.
 #![forbid(unsafe_code)]
@@ -20,6 +23,7 @@ mod errors;
 mod model;
 mod run;
 mod scenario;
+mod sweep;
 
 use pyo3::prelude::*;
 
@@ -30,6 +34,8 @@ fn _detumble(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::RawScenario>()?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::read_results, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add(
         "BUILTIN_CONTROLLERS",

@@ -1,18 +1,22 @@
-//! `run`: the loop of `detumble run` (a claimed output directory, `run_with`, the pictures,
-//! the finished claim) with the GIL released, into `out` or a temporary directory. The CSV
-//! files are then read back into numpy columns, so the arrays are exactly the files' numbers.
+//! `run`: the loop of `detumble run` with the GIL released. With `out`: a claimed output
+//! directory, `run_with`, the pictures, the finished claim, then the CSV files read back into
+//! numpy columns (the arrays are the files' numbers). Without: `run_detached` with an observer
+//! that keeps the rows the CSV writer would write ([`Rows`]: the same values, as the files
+//! would give them back), no file at all.
 
 use crate::controller::{PyController, Shared, Stop};
 use crate::convert::json_to_py;
 use crate::errors;
 use crate::scenario::RawScenario;
 use detumble_core::control::{BuiltController, Controller, ControllerKind, HybridParams};
+use detumble_core::sim::{Observer, Sample};
 use detumble_io::outdir::OutDir;
-use detumble_io::run::{Outcome, RunResult};
+use detumble_io::run::{Outcome, Summary, csv_header, diag_header, diag_values, state_values};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyBaseException, PyOSError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -89,6 +93,62 @@ fn columns_to_py<'py>(
     Ok(d)
 }
 
+/// The rows of `timeseries.csv` and `diagnostics.csv`, kept in memory: the values of
+/// `state_values` and `diag_values` (what the CSV writer formats), as reading the files back
+/// would give them: `-0` as `0`, every NaN the one NaN of an empty field.
+struct Rows {
+    t: Vec<f64>,
+    phase: Vec<&'static str>,
+    series: Vec<f64>,
+    diag: Vec<f64>,
+}
+
+impl Observer for Rows {
+    fn observe(&mut self, x: &Sample<'_>) -> ControlFlow<()> {
+        if x.logged {
+            self.t.push(x.state.t);
+            self.phase.push(x.phase.label());
+            state_values(x, &mut self.series);
+            diag_values(x, &mut self.diag);
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// A value as the CSV file gives it back.
+fn as_written(x: f64) -> f64 {
+    if x.is_nan() { f64::NAN } else { x + 0.0 }
+}
+
+impl Rows {
+    /// The columns under `header` (`t_s`, `phase`, then one per value of a row).
+    fn columns(
+        header: Vec<String>,
+        t: &[f64],
+        phase: &[&str],
+        values: &[f64],
+    ) -> Vec<(String, Column)> {
+        let width = header.len() - 2;
+        let rows = t.len();
+        header
+            .into_iter()
+            .enumerate()
+            .map(|(j, name)| {
+                let col = match j {
+                    0 => Column::Numbers(t.to_vec()),
+                    1 => Column::Text(phase.iter().map(|p| p.to_string()).collect()),
+                    j => Column::Numbers(
+                        (0..rows)
+                            .map(|i| as_written(values[i * width + j - 2]))
+                            .collect(),
+                    ),
+                };
+                (name, col)
+            })
+            .collect()
+    }
+}
+
 /// What the controller argument asks for.
 enum Chosen {
     Builtin(ControllerKind),
@@ -113,12 +173,12 @@ fn choose(sc: &RawScenario, controller: Option<&Bound<'_, PyAny>>) -> PyResult<C
     ))
 }
 
-/// Everything of a run that needs no Python: the result (or the output error), the CSV
-/// columns, and an error of the pictures.
+/// Everything of a run that needs no Python: the summary, the CSV columns, the directory.
 struct Done {
-    result: RunResult,
+    summary: Summary,
     timeseries: Vec<(String, Column)>,
     diagnostics: Vec<(String, Column)>,
+    out_dir: Option<PathBuf>,
 }
 
 fn simulate(
@@ -126,25 +186,22 @@ fn simulate(
     controller: Box<dyn Controller>,
     params: Option<&HybridParams>,
     dir: &Path,
-    pictures: bool,
     stop: &mut Stop,
 ) -> PyResult<Done> {
     let out = OutDir::claim(dir).map_err(errors::dir)?;
     let view = out.view();
     let result = detumble_io::run::run_with(sc, controller, params, &view, &mut [stop])
         .map_err(errors::output)?;
-    if pictures {
-        let drawn = detumble_viz::render_into(&view, sc, &detumble_viz::RenderOptions::default());
-        match (drawn, result.summary.outcome) {
-            (Ok(_), _) => {}
-            // A run cut short may have too little to draw (as `detumble run`).
-            (Err(_), Outcome::Invalid | Outcome::Interrupted) => {}
-            (Err(e), _) => {
-                return Err(PyOSError::new_err(format!(
-                    "{}: pictures: {e}",
-                    dir.display()
-                )));
-            }
+    let drawn = detumble_viz::render_into(&view, sc, &detumble_viz::RenderOptions::default());
+    match (drawn, result.summary.outcome) {
+        (Ok(_), _) => {}
+        // A run cut short may have too little to draw (as `detumble run`).
+        (Err(_), Outcome::Invalid | Outcome::Interrupted) => {}
+        (Err(e), _) => {
+            return Err(PyOSError::new_err(format!(
+                "{}: pictures: {e}",
+                dir.display()
+            )));
         }
     }
     out.finish().map_err(errors::dir)?;
@@ -152,7 +209,39 @@ fn simulate(
     Ok(Done {
         timeseries: read("timeseries.csv")?,
         diagnostics: read("diagnostics.csv")?,
-        result,
+        summary: result.summary,
+        out_dir: Some(result.out_dir),
+    })
+}
+
+/// [`simulate`] without files: the rows kept in memory.
+fn simulate_in_memory(
+    sc: &detumble_io::scenario::Scenario,
+    controller: Box<dyn Controller>,
+    params: Option<&HybridParams>,
+    stop: &mut Stop,
+) -> PyResult<Done> {
+    let telemetry = controller.telemetry_names();
+    let mut rows = Rows {
+        t: Vec::new(),
+        phase: Vec::new(),
+        series: Vec::new(),
+        diag: Vec::new(),
+    };
+    let (summary, _) =
+        detumble_io::run::run_detached(sc, controller, params, &mut [stop, &mut rows])
+            .map_err(errors::output)?;
+    let Rows {
+        t,
+        phase,
+        series,
+        diag,
+    } = rows;
+    Ok(Done {
+        timeseries: Rows::columns(csv_header(sc.model.chaser.n()), &t, &phase, &series),
+        diagnostics: Rows::columns(diag_header(&telemetry), &t, &phase, &diag),
+        summary,
+        out_dir: None,
     })
 }
 
@@ -160,13 +249,14 @@ fn simulate(
 /// out_dir, error)`: `error` is the exception that stopped the run (the controller's, or
 /// KeyboardInterrupt), for the caller to raise once it holds the partial result.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller=None, out=None))]
+#[pyo3(signature = (scenario, controller=None, out=None, allow_large=false))]
 #[allow(clippy::type_complexity)]
 pub fn run<'py>(
     py: Python<'py>,
     scenario: PyRef<'py, RawScenario>,
     controller: Option<Bound<'py, PyAny>>,
     out: Option<PathBuf>,
+    allow_large: bool,
 ) -> PyResult<(
     Bound<'py, PyAny>,
     Bound<'py, PyDict>,
@@ -194,8 +284,8 @@ pub fn run<'py>(
             0,
         ),
     };
-    sc.check_output_size(n_telemetry, false)
-        .map_err(errors::load)?;
+    sc.check_output_size(n_telemetry, allow_large)
+        .map_err(errors::too_large)?;
     let threading = py.import("threading")?;
     let on_main = threading
         .call_method0("current_thread")?
@@ -210,38 +300,21 @@ pub fn run<'py>(
                     built.controller,
                     built.params.as_ref(),
                     &dir,
-                    true,
                     &mut stop,
                 )
             })?
         }
-        None => {
-            let tmp = tempfile::Builder::new()
-                .prefix("detumble-run-")
-                .tempdir()
-                .map_err(|e| PyOSError::new_err(format!("temporary directory: {e}")))?;
-            let path = tmp.path().to_path_buf();
-            let done = py.detach(|| {
-                simulate(
-                    &sc,
-                    built.controller,
-                    built.params.as_ref(),
-                    &path,
-                    false,
-                    &mut stop,
-                )
-            });
-            drop(tmp);
-            done?
-        }
+        None => py.detach(|| {
+            simulate_in_memory(&sc, built.controller, built.params.as_ref(), &mut stop)
+        })?,
     };
-    let summary = serde_json::to_value(&done.result.summary)
+    let summary = serde_json::to_value(&done.summary)
         .map_err(|e| PyOSError::new_err(format!("summary: {e}")))?;
     Ok((
         json_to_py(py, &summary, false)?,
         columns_to_py(py, done.timeseries)?,
         columns_to_py(py, done.diagnostics)?,
-        out.map(|_| done.result.out_dir),
+        done.out_dir,
         shared.take().map(|e| e.into_value(py).into_bound(py)),
     ))
 }

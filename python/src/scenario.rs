@@ -45,23 +45,26 @@ fn leaf(path: &str) -> &str {
 }
 
 /// An error of a load with edits, naming the edit it comes from: a schema error (an unknown
-/// key, a wrong type) names only the key's last part, so the edit whose last part it quotes
-/// is named with it.
+/// key, a wrong type) names at most the key's last part, so the edit is found as the first
+/// whose addition breaks the load (the file alone loads), else as the one whose last part
+/// the error quotes as the unknown field.
 fn edit_error(e: LoadError, path: &Path, edits: &[(String, toml::Value)]) -> PyErr {
     if let LoadError::Syntax { location, reason } = &e {
-        if let Some((k, _)) = edits
-            .iter()
-            .find(|(k, _)| reason.contains(&format!("`{}`", leaf(k))))
-        {
-            return errors::value(location, format!("field '{k}': {reason}"));
-        }
-        // A wrong type names no key: the first edit whose addition breaks the load.
         let file_loads = !edits.is_empty() && load_scenario_with(path, &[]).is_ok();
         if let Some(i) = (1..=edits.len())
             .filter(|_| file_loads)
             .find(|&i| load_scenario_with(path, &edits[..i]).is_err())
         {
             return errors::value(location, format!("field '{}': {reason}", edits[i - 1].0));
+        }
+        // "unknown field `x`, expected one of `a`, `b`": only the part before the list.
+        let named = reason.split(", expected").next().unwrap_or(reason);
+        if let Some((k, _)) = edits
+            .iter()
+            .rev()
+            .find(|(k, _)| named.contains(&format!("`{}`", leaf(k))))
+        {
+            return errors::value(location, format!("field '{k}': {reason}"));
         }
     }
     errors::load(e)

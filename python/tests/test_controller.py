@@ -14,6 +14,7 @@ import pytest
 import detumble
 from conftest import (
     PLANAR,
+    REPO,
     SCENARIOS,
     assert_columns_identical,
     cli_run,
@@ -59,6 +60,37 @@ def test_python_pd_equals_joint_hold(cli: pathlib.Path, tmp_path: pathlib.Path) 
     r = detumble.run(sc, controller=hold)
     assert_columns_identical(r.timeseries, read_csv(want / "timeseries.csv"))
     assert_columns_identical(r.diagnostics, read_csv(want / "diagnostics.csv"))
+
+
+def test_python_pd_under_uncertainty_equals_joint_hold(cli: pathlib.Path, tmp_path: pathlib.Path) -> None:
+    """With [uncertainty] (encoder noise, state noise, a 3-sample delay) the Python callable
+    reads the same noisy measurement a Rust controller reads and its torques go through the
+    same delay line: the PD equals the built-in joint_hold bit for bit, on the noisy run."""
+    text = PASSIVE.read_text().replace('"../models/', f'"{REPO / "models"}/').replace("duration_s = 6.0", "duration_s = 2.0")
+    text += (
+        "\n[uncertainty]\ndelay_s = 0.003\nforce_noise_n = 0.05\n"
+        "state_noise = { position_m = 1e-3, angle_rad = 1e-3, velocity_m_s = 1e-4, rate_rad_s = 1e-4 }\n"
+        "joint_noise = { angle_rad = 1e-3, rate_rad_s = 1e-3 }\nseed = 11\n"
+    )
+    edited = tmp_path / "noisy.toml"
+    edited.write_text(text)
+    kp, kd = 200.0, 60.0
+    # joint_hold holds the true initial angles (the first measured ones are noisy).
+    first = detumble.run(detumble.load_scenario(edited).with_({"sim.duration_s": 0.01}), controller="none")
+    q0 = np.array([first.timeseries[f"q_{k}_rad"][0] for k in (1, 2, 3)])
+    seen: List[np.ndarray] = []
+
+    def hold(m: detumble.Measurement) -> detumble.Command:
+        seen.append(m["r_t_w_m"].copy())
+        return {"tau": kp * (q0 - m["q_rad"]) - kd * m["qd_rad_s"], "phase": "HOLD"}
+
+    want = cli_run(cli, edited, tmp_path / "hold", "joint_hold")
+    r = detumble.run(edited, controller=hold)
+    assert_columns_identical(r.timeseries, read_csv(want / "timeseries.csv"))
+    assert_columns_identical(r.diagnostics, read_csv(want / "diagnostics.csv"))
+    # And the measurement was the noisy one (the logged plant state is exact).
+    plant = np.stack([r.timeseries[f"r_t_w_{a}_m"] for a in "xyz"], axis=1)
+    assert np.abs(np.array(seen) - plant[: len(seen)]).max() > 1e-4
 
 
 def test_measurement_is_the_logged_state() -> None:

@@ -50,3 +50,16 @@ def test_ray_example() -> None:
         assert sum("finished" in r for r in rows) >= 6, p.stdout
     else:
         assert "Ray is not installed" in p.stdout
+
+
+def test_readme_example() -> None:
+    """The example of the top-level README's Python section runs as written."""
+    text = (REPO / "README.md").read_text()
+    section = text[text.index("\n## Python\n") :]
+    code = section[section.index("```python\n") + len("```python\n") :]
+    code = code[: code.index("```")]
+    assert "detumble.sweep" in code and len(code.strip().splitlines()) <= 10
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=300)
+    assert p.returncode == 0, p.stderr
+    first, second = p.stdout.splitlines()
+    assert first.startswith("finished ") and second.endswith(" 0.5")

@@ -145,3 +145,62 @@ def test_runs_in_threads_equal_the_main_threads() -> None:
     assert without_timing(results[0]) == without_timing(want) == without_timing(results[2])
     assert results[1]["controller"] == results[3]["controller"] == "python"
     assert without_timing(results[1]) == without_timing(results[3])
+
+
+def test_output_size_cap_and_allow_large() -> None:
+    """A run over 2 GB of CSV is refused naming sim.log_every and the Python spelling of the
+    CLI's --allow-large; with allow_large=True it starts (a controller stops it at once)."""
+    sc = detumble.load_scenario(PLANAR).with_({"sim.duration_s": 30000.0})
+    with pytest.raises(ValueError, match="sim.log_every") as e:
+        detumble.run(sc)
+    assert "allow_large=True" in str(e.value) and "--allow-large" not in str(e.value)
+
+    def stop(m: detumble.Measurement) -> np.ndarray:
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here") as r:
+        detumble.run(sc, controller=stop, allow_large=True)
+    assert r.value.detumble_result.outcome == "interrupted"  # type: ignore[attr-defined]
+
+
+SIGINT_CHILD = """
+import sys, detumble
+try:
+    if sys.argv[1] == "run":
+        sc = detumble.load_scenario(sys.argv[2]).with_({"sim.duration_s": 3000.0, "sim.log_every": 1000})
+        print("started", flush=True)
+        detumble.run(sc, controller="none")
+    else:
+        print("started", flush=True)
+        detumble.sweep(sys.argv[2], jobs=2)
+except KeyboardInterrupt as e:
+    r = e.detumble_result
+    print("interrupted:", r.outcome if sys.argv[1] == "run" else ",".join(r["outcome"]), flush=True)
+"""
+
+
+@pytest.mark.parametrize("what", ["run", "sweep"])
+def test_a_real_sigint_stops_run_and_sweep(tmp_path: pathlib.Path, what: str) -> None:
+    """SIGINT sent to a process (not simulated): `run` ends interrupted, `sweep` keeps the
+    short run's row and drops the two long ones it stopped."""
+    import signal
+    import subprocess
+    import sys
+
+    target = str(PLANAR)
+    if what == "sweep":
+        camp = tmp_path / "c.toml"
+        camp.write_text(
+            f'name = "c"\nscenario = "{PLANAR}"\nruns = 1\nseed = 1\n[vary]\n'
+            '"sim.duration_s" = { grid = [0.5, 3000.0, 3001.0] }\n"sim.log_every" = { grid = [1000] }\n'
+        )
+        target = str(camp)
+    p = subprocess.Popen([sys.executable, "-c", SIGINT_CHILD, what, target], stdout=subprocess.PIPE, text=True)
+    assert p.stdout is not None and p.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    start = time.perf_counter()
+    out, _ = p.communicate(timeout=60)
+    assert p.returncode == 0, out
+    assert time.perf_counter() - start < 5.0
+    assert out.strip() == ("interrupted: interrupted" if what == "run" else "interrupted: timeout"), out

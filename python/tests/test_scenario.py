@@ -133,3 +133,59 @@ def test_list_edits_apply_in_order() -> None:
     assert ed["target.initial.omega_deg_s[2]"] == 4.0
     with pytest.raises(TypeError):
         sc.with_(3)  # type: ignore[arg-type]
+
+
+#: The scenario keys added with the 3D scenario and the campaigns, as `with_` edits of the
+#: planar scenario and as the same values written into its file.
+NEW_KEYS = {
+    "target.initial.rpy_deg": ([0.0, 0.0, 2.0], "yaw_deg = 0.0\nomega_deg_s", "rpy_deg = [0.0, 0.0, 2.0]\nomega_deg_s"),
+    "target.initial.omega_body_deg_s": ([0.0, 0.0, 4.0], "omega_deg_s = [0.0, 0.0, 5.0]", "omega_body_deg_s = [0.0, 0.0, 4.0]"),
+}
+
+
+def test_new_scenario_keys_through_with_equal_the_cli(cli: pathlib.Path, tmp_path: pathlib.Path) -> None:
+    """rpy_deg, omega_body_deg_s (replacing their alternatives), [chaser.base_control] and
+    [uncertainty] set by `with_` mean what the same keys written into the file mean."""
+    text = PLANAR.read_text().replace('"../models/', f'"{MODELS}/').replace("duration_s = 12.0", "duration_s = 3.0")
+    edits: dict = {"sim.duration_s": 3.0}
+    for key, (value, old, new) in NEW_KEYS.items():
+        assert old in text, key
+        text = text.replace(old, new, 1) if key.endswith("omega_body_deg_s") else text.replace(
+            "[target.initial]\nr_w_m = [2.7, 0.0, 0.0]\n" + old, "[target.initial]\nr_w_m = [2.7, 0.0, 0.0]\n" + new
+        )
+        edits[key] = value
+    text += (
+        "\n[chaser.base_control]\nthrusters = { max_force_n = 20.0, max_torque_nm = 5.0 }\nomega_n_rad_s = 0.5\n"
+        "\n[uncertainty]\ntarget_inertia_error = 0.1\ndelay_s = 0.002\nforce_noise_n = 0.02\n"
+        "state_noise = { position_m = 1e-4, rate_rad_s = 1e-4 }\njoint_noise = { angle_rad = 1e-5 }\nseed = 5\n"
+    )
+    edits.update(
+        {
+            "chaser.base_control.thrusters": {"max_force_n": 20.0, "max_torque_nm": 5.0},
+            "chaser.base_control.omega_n_rad_s": 0.5,
+            "uncertainty.target_inertia_error": 0.1,
+            "uncertainty.delay_s": 0.002,
+            "uncertainty.force_noise_n": 0.02,
+            "uncertainty.state_noise.position_m": 1e-4,
+            "uncertainty.state_noise.rate_rad_s": 1e-4,
+            "uncertainty.joint_noise.angle_rad": 1e-5,
+            "uncertainty.seed": 5,
+        }
+    )
+    edited = tmp_path / "planar_detumble.toml"
+    edited.write_text(text)
+    out = cli_run(cli, edited, tmp_path / "cli")
+    sc = detumble.load_scenario(PLANAR).with_(edits)
+    assert "yaw_deg" not in sc["target"]["initial"] and "omega_deg_s" not in sc["target"]["initial"]
+    assert sc["uncertainty.state_noise.position_m"] == 1e-4
+    r = detumble.run(sc)
+    assert without_timing(r.summary) == without_timing(read_summary(out / "summary.json"))
+    want = read_csv(out / "timeseries.csv")
+    assert list(r.timeseries) == list(want)
+    for k, v in want.items():
+        np.testing.assert_array_equal(r.timeseries[k], v, err_msg=k)
+    # The keys are checked like the others.
+    with pytest.raises(ValueError, match="uncertainty.delay_s"):
+        sc.with_({"uncertainty.delay_s": 0.0015})
+    with pytest.raises(ValueError, match="chaser.base_control.bogus"):
+        sc.with_({"chaser.base_control.bogus": 1.0})
