@@ -383,7 +383,8 @@ def sweep(
     each run's files under ``out/runs/K/``, refused over 2 GB of CSV unless ``allow_large``
     (the CLI's ``--allow-large``).
 
-    A failing or invalid run is a row (its ``outcome`` and ``reason``), never an exception.
+    A failing or invalid run is a row (its ``outcome`` and ``reason``), never an exception
+    (where the CLI exits 3 or 4 after writing the rows, the ``outcome`` column says it).
     Bad campaign input (a missing file, an unknown key path, a distribution outside a key's
     range, ``jobs < 1``) raises ``ValueError`` (``FileNotFoundError``) naming the file and
     the key, before any run. Ctrl-C stops the runs under way and starts no new one; the rows
