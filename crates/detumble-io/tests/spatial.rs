@@ -34,8 +34,13 @@ fn run(sc: &Scenario) -> (Summary, f64) {
         }
         ControlFlow::Continue(())
     };
-    let (summary, _) =
-        run_detached(sc, built.controller, built.params.as_ref(), &mut [&mut check]).unwrap();
+    let (summary, _) = run_detached(
+        sc,
+        built.controller,
+        built.params.as_ref(),
+        &mut [&mut check],
+    )
+    .unwrap();
     (summary, worst)
 }
 
@@ -53,7 +58,10 @@ fn vec3(v: [f64; 3]) -> toml::Value {
 
 fn fixed_point(point: [f64; 3]) -> Vec<(&'static str, toml::Value)> {
     vec![
-        ("controller.task.contact", toml::Value::String("fixed".into())),
+        (
+            "controller.task.contact",
+            toml::Value::String("fixed".into()),
+        ),
         ("controller.task.contact_point_t_m", vec3(point)),
         ("controller.task.normal_t", vec3([-1.0, 0.0, 0.0])),
         ("sim.duration_s", toml::Value::Float(60.0)),
@@ -93,7 +101,10 @@ fn spatial_tumble_finishes_below_one_percent_within_every_bound() {
     assert!(s.momentum_drift.p_rel <= 1e-9, "{:?}", s.momentum_drift);
     assert!(s.momentum_drift.l_rel <= 1e-9, "{:?}", s.momentum_drift);
     assert!(s.energy_balance_rel <= 1e-4, "{}", s.energy_balance_rel);
-    assert!(worst_joint <= 0.0, "a joint left its limits by {worst_joint} rad");
+    assert!(
+        worst_joint <= 0.0,
+        "a joint left its limits by {worst_joint} rad"
+    );
 }
 
 #[test]

@@ -166,13 +166,7 @@ impl Retreat {
     /// From the measured bodies at the stop, to `radius` m from the target's CoM at `speed`.
     /// `back` is the outward normal (inertial) of the face the tip is on or near and how far
     /// to back off along it first (a radial move alone lets the turning face push the tip).
-    pub fn new(
-        b: &Bodies,
-        radius: f64,
-        speed: f64,
-        t0: f64,
-        back: (Vector3<f64>, f64),
-    ) -> Self {
+    pub fn new(b: &Bodies, radius: f64, speed: f64, t0: f64, back: (Vector3<f64>, f64)) -> Self {
         let start = b.p_h_w - b.r_t_w;
         let dir = start.try_normalize(1e-9).unwrap_or_else(Vector3::x);
         let goal = if start.norm() >= radius {
