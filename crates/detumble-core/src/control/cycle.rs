@@ -152,12 +152,13 @@ impl HybridController {
                 if let Some(tr) = &self.transit {
                     let (frame, done) = tr.frame_at(t);
                     self.task = frame;
-                    let a = &self.p.approach;
-                    self.zc = tr.lift(t, a.standoff_m);
+                    // The approach's own reference carries on toward the standoff (from
+                    // where the release or SELECT left it: no step in ż_c), the lift on top.
+                    let base = self.approach.step(false, dt);
+                    self.zc = tr.lift(t, &base);
                     if done {
                         self.transit = None;
                         self.sup.approach(t);
-                        self.approach.reset(a.standoff_m, 0.0);
                     }
                 } else {
                     self.zc = self.approach.step(self.sup.descend(t), dt);
@@ -326,12 +327,17 @@ impl HybridController {
         self.held = false;
         let ap = &self.p.approach;
         // Spatial transits start from the tip as it is (the push's frame no longer matches
-        // it: the roll is free and the release backed it out), so the references start
-        // without an error step.
+        // it: the roll is free and the release backed it out), at the gap it has now in the
+        // frame it leaves: the normal reference (the approach's, still on its way out to the
+        // standoff) carries on with the same error and rate, so the references start
+        // without a step. Planar transits start from the push's frame, their normal
+        // reference at rest at the standoff.
         let from = if planar {
+            self.approach.reset(ap.standoff_m, 0.0);
             None
         } else {
-            TaskFrame::at_tip(b, &axis, ap.standoff_m, self.p.tip_radius, planar)
+            let gap = self.task.relative(b).z;
+            TaskFrame::at_tip(b, &axis, gap, self.p.tip_radius, planar)
         };
         self.transit = Some(Transit::new(
             from.unwrap_or_else(|| self.task.clone()),

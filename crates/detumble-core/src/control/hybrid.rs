@@ -367,6 +367,9 @@ impl Controller for HybridController {
             return Status::running(self.sup.phase());
         }
         if going {
+            // The phase machine may have moved the task frame (a transit's first or next
+            // frame): the errors are those in the frame the command is made in.
+            let rel = self.task.relative(&b);
             let xdd = self.command(&b, &rel, m.t);
             if self.solve(m, &xdd, cmd) {
                 self.telemetry[1] = self.zc.z;

@@ -89,18 +89,19 @@ impl Transit {
         self.duration
     }
 
-    /// The normal reference of the transit at time `t`: the standoff plus the lift, the bump
-    /// `lift 64 u³ (1 - u)³` (full at mid-way), so the tip swings clear of the edges between
-    /// two faces (the interpolated frame cuts the corner). Its speed and acceleration are zero
-    /// at both ends: no step in the stiff inner loop's reference when a transit starts.
-    pub fn lift(&self, t: f64, standoff: f64) -> super::normal::NormalRef {
+    /// The normal reference of the transit at time `t`: `base` (the approach's reference,
+    /// settling at the standoff) plus the lift, the bump `lift 64 u³ (1 - u)³` (full at
+    /// mid-way), so the tip swings clear of the edges between two faces (the interpolated
+    /// frame cuts the corner). The bump's speed and acceleration are zero at both ends: no
+    /// step in the stiff inner loop's reference when a transit starts or ends.
+    pub fn lift(&self, t: f64, base: &super::normal::NormalRef) -> super::normal::NormalRef {
         let u = ((t - self.t0) / self.duration).clamp(0.0, 1.0);
         let (h, d) = (self.lift, self.duration);
         let v = 1.0 - u;
         super::normal::NormalRef {
-            z: standoff + h * 64.0 * (u * v).powi(3),
-            z_dot: h * 192.0 * (u * v).powi(2) * (1.0 - 2.0 * u) / d,
-            z_ddot: h * 384.0 * u * v * ((1.0 - 2.0 * u).powi(2) - u * v) / (d * d),
+            z: base.z + h * 64.0 * (u * v).powi(3),
+            z_dot: base.z_dot + h * 192.0 * (u * v).powi(2) * (1.0 - 2.0 * u) / d,
+            z_ddot: base.z_ddot + h * 384.0 * u * v * ((1.0 - 2.0 * u).powi(2) - u * v) / (d * d),
         }
     }
 
