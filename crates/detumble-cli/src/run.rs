@@ -88,8 +88,10 @@ fn other(e: impl Into<anyhow::Error>) -> Failure {
     Failure::Other(e.into())
 }
 
-/// Set by SIGINT or SIGTERM: the run under way stops as `interrupted`, keeping its files.
-fn interrupt_flag() -> &'static Arc<AtomicBool> {
+/// Set by SIGINT or SIGTERM (one flag for every command): a run under way stops as
+/// `interrupted`, keeping its files; a sweep starts no new run and writes the tables of the
+/// runs done.
+pub(crate) fn interrupt_flag() -> &'static Arc<AtomicBool> {
     static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
     FLAG.get_or_init(|| {
         let flag = Arc::new(AtomicBool::new(false));

@@ -19,8 +19,7 @@ use detumble_io::run::OutputError;
 use detumble_io::scenario::{ControllerKind, MAX_OUTPUT_BYTES};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, OnceLock};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 /// The options of `detumble sweep`.
@@ -61,21 +60,6 @@ fn output_failure(e: OutputError) -> Failure {
         OutputError::Dir(d) => dir_failure(d),
         e => other(e),
     }
-}
-
-/// Set by SIGINT or SIGTERM: runs under way stop, no new one starts, the tables of the runs
-/// done are written.
-fn interrupt_flag() -> &'static Arc<AtomicBool> {
-    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
-    FLAG.get_or_init(|| {
-        let flag = Arc::new(AtomicBool::new(false));
-        for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-            // Without the handler the default action still ends the process; the next claim
-            // of the directory cleans up.
-            let _ = signal_hook::flag::register(sig, Arc::clone(&flag));
-        }
-        flag
-    })
 }
 
 /// `I/N` of `--shard`.
@@ -222,7 +206,7 @@ pub(crate) fn sweep(a: &Sweep) -> Result<(), Failure> {
     let opts = RunOptions {
         jobs,
         keep: keep.then_some(&view),
-        interrupt: Some(interrupt_flag()),
+        interrupt: Some(crate::run::interrupt_flag()),
     };
     let done = run_all(&c, &indices, &opts, &on_done).map_err(output_failure)?;
     pb.finish_and_clear();

@@ -56,17 +56,17 @@ fn main() {
         bp = bp.min(timed(&planar, dp));
         bs = bs.min(timed(&spatial, ds));
     }
-    let steps = |d: f64| (d / planar.settings.dt).round();
+    let steps = |sc: &Scenario, d: f64| (d / sc.settings.dt).round();
     let (rp, rs) = (dp / bp, ds / bs);
     println!(
         "planar_detumble, hybrid, 3 joints: best of 5 {:.1} ms, {:.0} ns/step, real-time factor {rp:.0}x",
         bp * 1e3,
-        bp / steps(dp) * 1e9,
+        bp / steps(&planar, dp) * 1e9,
     );
     println!(
         "spatial_tumble (first 60 s), hybrid, 7 joints: best of 5 {:.1} ms, {:.0} ns/step, real-time factor {rs:.0}x",
         bs * 1e3,
-        bs / steps(ds) * 1e9,
+        bs / steps(&spatial, ds) * 1e9,
     );
     println!("spatial / planar real-time factor: {:.2}x", rs / rp);
     divan::main();

@@ -49,14 +49,6 @@ impl BaseControl {
         self.cfg.thrusters.is_some() || self.cfg.reaction_wheels.is_some()
     }
 
-    /// Holds the base CoM at its present offset from the target CoM from now on. The push
-    /// cycle does not call it: it keeps the offset of the start (the standoff geometry the
-    /// scenario was set up for), since the offset at the end of a push has already grown by
-    /// the push's separation and, push after push, leaves every face out of reach.
-    pub fn capture_offset(&mut self, m: &Measurement) {
-        self.offset_w = Some(m.chaser.r_b_w - m.target.r_t_w);
-    }
-
     /// Writes the base command for the measured state; `thrusters` says whether they may fire
     /// (not during a push). `dt` is the control period.
     pub fn command(&mut self, m: &Measurement, thrusters: bool, dt: f64, cmd: &mut Command) {

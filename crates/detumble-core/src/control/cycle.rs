@@ -194,14 +194,7 @@ impl HybridController {
                     PushEnd::Going => {}
                 }
                 let f_ref = self.push_reference(t, spin_dot);
-                self.telemetry[4] = f_ref;
-                let inp = NormalInput {
-                    lambda,
-                    f_ref,
-                    force_w: self.measured_force,
-                    dt,
-                };
-                self.law.step(&mut self.zc, &inp);
+                self.push_step(f_ref, lambda);
                 if self.law.tracks_point() {
                     match self.sup.contact_watch(lambda, rel.z, rel.y.norm(), t, q) {
                         Watch::Restart(gap) => self.approach.restart_at(gap),
@@ -233,6 +226,18 @@ impl HybridController {
         self.limits.is_empty() || self.sup.joint_gate(q, &m.chaser.qd, &self.limits)
     }
 
+    /// One period of the normal law toward the push reference `f_ref` (recorded as telemetry).
+    fn push_step(&mut self, f_ref: f64, lambda: f64) {
+        self.telemetry[4] = f_ref;
+        let inp = NormalInput {
+            lambda,
+            f_ref,
+            force_w: self.measured_force,
+            dt: self.p.dt,
+        };
+        self.law.step(&mut self.zc, &inp);
+    }
+
     /// RELEASE: the push reference ramps to zero over `release_s` (admittance), then the tip
     /// backs out to the standoff, then SELECT.
     fn release(&mut self, m: &Measurement, rel: &Relative, lambda: f64) -> bool {
@@ -240,15 +245,7 @@ impl HybridController {
         let s = self.sup.in_phase(t);
         let ramp = self.p.push.release_s;
         if s < ramp && self.law.uses_push_reference() {
-            let f_ref = self.release_f * (1.0 - s / ramp);
-            self.telemetry[4] = f_ref;
-            let inp = NormalInput {
-                lambda,
-                f_ref,
-                force_w: self.measured_force,
-                dt,
-            };
-            self.law.step(&mut self.zc, &inp);
+            self.push_step(self.release_f * (1.0 - s / ramp), lambda);
             self.approach.reset(self.zc.z, self.zc.z_dot);
         } else {
             self.zc = self.approach.step(false, dt);
@@ -280,7 +277,7 @@ impl HybridController {
         let planar = self.p.planar();
         let (p_t, n_t, tau_u_t) = if self.auto {
             let p1 = self.res.data.origin_w[1];
-            let (reach, keep) = (self.reach_max, 0.85);
+            let (reach, keep) = (self.reach_max, REACH_SHARE);
             let back = a.standoff_m + self.p.tip_radius;
             let reachable = |p_w: &Vector3<f64>, n_w: &Vector3<f64>| {
                 comfortable(p_w, n_w, &p1, back, keep * reach)
@@ -446,6 +443,9 @@ impl HybridController {
             .hold(&m.chaser, self.sup.q_hold(), kp, kd, &mut cmd.tau);
     }
 }
+
+/// Share of the arm's reach a chosen point (and its standoff) may use.
+pub const REACH_SHARE: f64 = 0.85;
 
 /// Largest share of a point's brakable angular momentum the touch-down impact may take.
 pub const TOUCH_SHARE: f64 = 0.25;

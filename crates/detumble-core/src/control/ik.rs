@@ -61,7 +61,7 @@ pub fn first_contact(
     let p1 = d.origin_w[1];
     let back = cfg.approach.standoff_m + world.tip_radius;
     let reachable = |p: &Vector3<f64>, n: &Vector3<f64>| {
-        super::cycle::comfortable(p, n, &p1, back, 0.85 * reach_max)
+        super::cycle::comfortable(p, n, &p1, back, super::cycle::REACH_SHARE * reach_max)
     };
     let params = SelectParams {
         eta_min: cfg.select.eta_min,
