@@ -27,6 +27,7 @@ fn demo_from_an_empty_directory_finishes_and_writes_outputs() {
     // The pictures beside the CSV: every plot as PNG and SVG, the GIF and the replay.
     for p in [
         "spin",
+        "angular_momentum",
         "contact_force",
         "tip_error",
         "joint_torques",

@@ -1,7 +1,9 @@
 //! `animation.gif`: the run's scene (see [`crate::scene`]) rasterised with tiny-skia, with the
 //! time, phase, push and spin as text, encoded with the gif crate. At most [`MAX_FRAMES`]
 //! frames, played at real time (or faster, so that a GIF lasts at most ~20 s), with one palette
-//! for the whole animation.
+//! for the whole animation. Spatial scenes add the face in focus (translucent, solid outline
+//! while pushed, dashed while aimed at; fainter when it faces away), a ring at its point, the
+//! target's angular momentum as an arrow, and a second text line naming them.
 
 use crate::scene::{P2, Scene};
 use crate::text::Painter;
@@ -11,7 +13,7 @@ use color_quant::NeuQuant;
 use std::collections::HashMap;
 use std::path::Path;
 use tiny_skia::{
-    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform,
+    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform,
 };
 
 /// Frame budget of the GIF.
@@ -33,29 +35,109 @@ pub struct View {
     x0: f64,
     y0: f64,
     h: f64,
+    top: f64,
+}
+
+/// Pixels kept free of the scene above it for text, on a canvas `k` times [`WIDTH`] wide:
+/// 30 for one line, and the second line of a spatial scene (scaled like the text).
+fn text_band(scene: &Scene, k: f64) -> f64 {
+    if scene.planar { 30.0 } else { 30.0 + 22.0 * k }
 }
 
 impl View {
-    /// Fits the scene's bounds into the canvas (y up).
+    /// Fits the scene's bounds into the canvas (y up), below 30 px of text and above 30 px.
     pub fn fit(bounds: &[f64; 4], w: u32, h: u32) -> Self {
+        Self::fit_below(bounds, w, h, 30.0)
+    }
+    /// [`View::fit`] below `top` px of text.
+    pub fn fit_below(bounds: &[f64; 4], w: u32, h: u32, top: f64) -> Self {
+        let free = h as f64 - 30.0 - top;
         let sx = w as f64 / (bounds[1] - bounds[0]);
-        let sy = (h as f64 - 60.0) / (bounds[3] - bounds[2]);
+        let sy = free / (bounds[3] - bounds[2]);
         let scale = sx.min(sy);
         let cx = 0.5 * (bounds[0] + bounds[1]);
         let cy = 0.5 * (bounds[2] + bounds[3]);
         Self {
             scale,
             x0: cx - 0.5 * w as f64 / scale,
-            y0: cy - 0.5 * (h as f64 - 60.0) / scale,
-            h: h as f64 - 60.0,
+            y0: cy - 0.5 * free / scale,
+            h: free,
+            top,
         }
     }
     /// Pixel of a world point.
     pub fn px(&self, p: &P2) -> (f32, f32) {
         (
             ((p[0] - self.x0) * self.scale) as f32,
-            (self.h - (p[1] - self.y0) * self.scale + 30.0) as f32,
+            (self.h - (p[1] - self.y0) * self.scale + self.top) as f32,
         )
+    }
+}
+
+/// A closed polygon filled with `rgb` at `alpha` and outlined (dashed when `dashed`).
+fn translucent(
+    pix: &mut Pixmap,
+    v: &View,
+    pts: &[P2],
+    (rgb, alpha): ([u8; 3], u8),
+    width: f32,
+    dashed: bool,
+) {
+    let mut pb = PathBuilder::new();
+    for (k, p) in pts.iter().enumerate() {
+        let (x, y) = v.px(p);
+        if k == 0 {
+            pb.move_to(x, y);
+        } else {
+            pb.line_to(x, y);
+        }
+    }
+    pb.close();
+    let Some(path) = pb.finish() else { return };
+    let id = Transform::identity();
+    pix.fill_path(&path, &paint(rgb, alpha), FillRule::Winding, id, None);
+    let st = Stroke {
+        width,
+        line_join: LineJoin::Round,
+        dash: if dashed {
+            StrokeDash::new(vec![3.0 * width, 2.0 * width], 0.0)
+        } else {
+            None
+        },
+        ..Stroke::default()
+    };
+    pix.stroke_path(&path, &paint(rgb, 255), &st, id, None);
+}
+
+fn ring(pix: &mut Pixmap, v: &View, p: &P2, r: f32, rgb: [u8; 3]) {
+    let (x, y) = v.px(p);
+    if let Some(c) = PathBuilder::from_circle(x, y, r) {
+        let st = Stroke {
+            width: 2.5,
+            ..Stroke::default()
+        };
+        let id = Transform::identity();
+        pix.stroke_path(
+            &c,
+            &paint([255, 255, 255], 255),
+            &Stroke {
+                width: 5.0,
+                ..st.clone()
+            },
+            id,
+            None,
+        );
+        pix.stroke_path(&c, &paint(rgb, 255), &st, id, None);
+    }
+}
+
+/// Fill opacity of the face in focus: pushed or aimed at, facing the camera or away.
+pub fn face_alpha(pushing: bool, front: bool) -> u8 {
+    match (pushing, front) {
+        (true, true) => 150,
+        (true, false) => 95,
+        (false, true) => 80,
+        (false, false) => 45,
     }
 }
 
@@ -170,6 +252,10 @@ pub mod colours {
     pub const FORCE: [u8; 3] = [190, 0, 140];
     /// Target body axes x, y, z.
     pub const AXES: [[u8; 3]; 3] = [[220, 50, 50], [40, 160, 60], [50, 90, 220]];
+    /// The face in focus and its point (spatial runs).
+    pub const FACE: [u8; 3] = [0, 160, 190];
+    /// The target's angular momentum (spatial runs).
+    pub const MOMENTUM: [u8; 3] = [90, 30, 150];
 }
 
 /// Draws frame `i` of `scene`.
@@ -184,17 +270,27 @@ pub fn draw_frame(
     use colours::*;
     let mut pix = Pixmap::new(w, h).ok_or_else(|| VizError::Draw("canvas size".into()))?;
     pix.fill(Color::WHITE);
-    let v = View::fit(&scene.bounds, w, h);
+    // Text and the scale bar shrink with the canvas, so a small README GIF keeps its layout.
+    let k = w as f32 / WIDTH as f32;
+    let v = View::fit_below(&scene.bounds, w, h, text_band(scene, f64::from(k)));
     let f = &scene.frames[i];
     poly(&mut pix, &v, &f.target, TARGET.0, TARGET.1, true, 2.0);
     for e in &f.target_edges {
         poly(&mut pix, &v, e, TARGET.1, TARGET.1, false, 1.2);
+    }
+    if let Some(m) = &f.face {
+        let alpha = face_alpha(m.pushing, m.front);
+        let width = if m.pushing { 3.0 } else { 2.0 };
+        translucent(&mut pix, &v, &m.outline, (FACE, alpha), width, !m.pushing);
     }
     for (k, end) in f.target_axes[1..].iter().enumerate() {
         if scene.planar && k == 2 {
             continue;
         }
         arrow(&mut pix, &v, &f.target_axes[0], end, AXES[k], 2.0);
+    }
+    if let Some([a, b]) = &f.momentum {
+        arrow(&mut pix, &v, a, b, MOMENTUM, 4.0);
     }
     poly(&mut pix, &v, &f.base, BASE.0, BASE.1, true, 2.0);
     for e in &f.base_edges {
@@ -214,6 +310,9 @@ pub fn draw_frame(
     if let Some((c, e)) = &f.contact {
         arrow(&mut pix, &v, c, e, FORCE, 3.5);
     }
+    if let Some(p) = f.face.as_ref().and_then(|m| m.point.as_ref()) {
+        ring(&mut pix, &v, p, 7.0, FACE);
+    }
     let line = format!(
         "t = {:6.2} s   {:<9}  push λ = {:5.2} N   target spin = {:5.2} deg/s",
         f.t,
@@ -221,9 +320,20 @@ pub fn draw_frame(
         f.lambda,
         f.spin.to_degrees()
     );
-    // Text and the scale bar shrink with the canvas, so a small README GIF keeps its layout.
-    let k = w as f32 / WIDTH as f32;
     painter.draw(&mut pix, 12.0 * k, 22.0 * k, 17.0 * k, &line, [20, 20, 20]);
+    if !scene.planar {
+        let face = f.face.as_ref().map_or("no face in focus".to_string(), |m| {
+            let what = if m.pushing { "pushing" } else { "aiming at" };
+            format!("{what} face {}", m.label)
+        });
+        let l = format!("angular momentum |L_t| = {:.3} N m s", f.l_norm);
+        let (size, y) = (15.0 * k, 44.0 * k);
+        let mut x = 12.0 * k;
+        for (text, rgb) in [(face.as_str(), FACE), ("   ", FACE), (l.as_str(), MOMENTUM)] {
+            painter.draw(&mut pix, x, y, size, text, rgb);
+            x += painter.width(text, size);
+        }
+    }
     painter.draw(
         &mut pix,
         12.0 * k,
@@ -259,7 +369,7 @@ pub fn height_for(scene: &Scene, width: u32) -> u32 {
     let b = &scene.bounds;
     let aspect = (b[3] - b[2]) / (b[1] - b[0]);
     let k = width as f64 / WIDTH as f64;
-    let h = (width as f64 * aspect + 60.0).clamp(360.0 * k, 600.0 * k);
+    let h = (width as f64 * aspect + 30.0 + text_band(scene, k)).clamp(360.0 * k, 600.0 * k);
     (h as u32).max(2) & !1
 }
 

@@ -3,11 +3,12 @@
 //! What users look at: the plots ([`plots`]), the GIF animation ([`anim`]) and the standalone
 //! HTML replay ([`replay`]) of a run, all made from the run's own files (`timeseries.csv`,
 //! `diagnostics.csv`, `summary.json`) plus the scenario's models for drawing the bodies
-//! ([`scene`]). Pure Rust: plotters (bitmap + SVG backends, `ab_glyph` with an embedded DejaVu
-//! Sans), tiny-skia and gif; no fontconfig, freetype or other system library.
+//! ([`scene`]) and the target's inertia for its angular momentum ([`marks`]). Pure Rust:
+//! plotters (bitmap + SVG backends, `ab_glyph` with an embedded DejaVu Sans), tiny-skia and
+//! gif; no fontconfig, freetype or other system library.
 //!
-//! Owns no physics beyond forward kinematics for drawing, and never changes a run's data files.
-//! Every file is written under a temporary name and renamed when complete.
+//! Owns no physics beyond forward kinematics for drawing and `L = A I Aᵀ ω`, and never changes a
+//! run's data files. Every file is written under a temporary name and renamed when complete.
 //!
 //! Reading is strict ([`trace`], [`table`]): a file cut short, ragged, non-numeric, out of time
 //! order, or of another run or scenario is a [`VizError::Input`] naming the file and the line,
@@ -17,6 +18,7 @@
 
 pub mod anim;
 pub mod campaign;
+pub mod marks;
 pub mod plots;
 pub mod replay;
 pub mod scene;
@@ -115,8 +117,9 @@ pub fn render_run(dir: &Path, scenario: &Scenario) -> Result<Rendered, VizError>
 }
 
 /// The plots of a run (each as `plots/NAME.png` and `.svg`).
-pub const RUN_PLOTS: [&str; 6] = [
+pub const RUN_PLOTS: [&str; 7] = [
     "spin",
+    "angular_momentum",
     "contact_force",
     "tip_error",
     "joint_torques",
@@ -152,7 +155,7 @@ pub fn render_into(
     opts.validate()?;
     let dir = out.path();
     // Check the run before registering anything, so a refused directory stays as it was.
-    Trace::read(&dir)?.check_scenario(scenario)?;
+    Trace::read_for(&dir, scenario)?;
     for f in run_files() {
         out.file(&f).map_err(dir_error)?;
     }
@@ -187,8 +190,7 @@ fn write_pictures(
     opts.validate()?;
     // Everything is checked before the first file is written: a refused run directory is left
     // as it was.
-    let tr = Trace::read(dir)?;
-    tr.check_scenario(scenario)?;
+    let tr = Trace::read_for(dir, scenario)?;
     let mut files = plots::run_plots(&tr, &dir.join("plots"))?;
     let frames = scene::frames(&tr, scenario, opts.gif_frames)?;
     let gif = dir.join("animation.gif");

@@ -2,12 +2,15 @@
 //! of the GIF on a canvas, play/pause, a time scrubber, a speed control, and the key time series
 //! underneath with a cursor that follows the scrubber. Data are embedded as JSON, decimated
 //! (at most [`MAX_FRAMES`] scene frames, [`MAX_POINTS`] series points) and with every text
-//! elided, so the page stays a few megabytes however long the run or its names.
+//! elided, so the page stays a few megabytes however long the run or its names. Spatial runs
+//! show what the GIF shows (the face in focus with its point, the target's angular momentum
+//! arrow), and every run with its target's inertia gets a panel of |L_t| and its body
+//! components with the pushes of `summary.json` shaded (at most [`MAX_PUSHES`]).
 //!
 //! The page records script errors in `window.__errors` and sets `window.__replayReady` when
 //! drawn, for the headless-browser test.
 
-use crate::anim::colours;
+use crate::anim::{colours, face_alpha};
 use crate::scene::{Scene, frames};
 use crate::trace::Trace;
 use crate::{VizError, write_bytes};
@@ -19,6 +22,8 @@ use std::path::Path;
 pub const MAX_FRAMES: usize = 600;
 /// Points per time series in the replay.
 pub const MAX_POINTS: usize = 1500;
+/// Pushes shaded in the replay's momentum panel (the first ones).
+pub const MAX_PUSHES: usize = 1000;
 
 fn r4(x: f64) -> Value {
     if x.is_finite() {
@@ -45,6 +50,12 @@ fn scene_json(s: &Scene) -> Value {
                 "axes": pts(&f.target_axes), "tip": pts(&[f.tip]),
                 "contact": f.contact.map(|(a, b)| pts(&[a, b])),
                 "lambda": r4(f.lambda), "spin": r4(f.spin.to_degrees()),
+                "face": f.face.as_ref().map(|m| json!({
+                    "outline": pts(&m.outline), "point": m.point.map(|p| pts(&[p])),
+                    "pushing": m.pushing, "label": m.label,
+                    "alpha": r4(f64::from(face_alpha(m.pushing, m.front)) / 255.0),
+                })),
+                "momentum": f.momentum.map(|m| pts(&m)), "l": r4(f.l_norm),
             })
         })
         .collect();
@@ -72,13 +83,23 @@ fn series(tr: &Trace) -> Value {
             }
         }
     }
-    json!({
+    let mut out = json!({
         "t": pick(t, 1.0),
         "spin_deg_s": pick(&tr.spin(), 180.0 / std::f64::consts::PI),
         "lambda_n": pick(&tr.push_n(), 1.0),
         "f_ref_n": pick(tr.diag_col("f_ref_n"), 1.0),
         "tangential_mm": pick(&tang, 1e3),
-    })
+    });
+    if let Some(body) = &tr.target {
+        let m = crate::marks::target_momentum(tr, &body.inertia);
+        let axis = |k: usize| m.l_body.iter().map(|l| l[k]).collect::<Vec<_>>();
+        let norm: Vec<f64> = m.l_body.iter().map(|l| l.norm()).collect();
+        out["l_abs"] = pick(&norm, 1.0);
+        for (k, key) in ["l_bx", "l_by", "l_bz"].into_iter().enumerate() {
+            out[key] = pick(&axis(k), 1.0);
+        }
+    }
+    out
 }
 
 /// Builds the page text.
@@ -91,6 +112,10 @@ pub fn html(tr: &Trace, sc: &Scenario) -> Result<String, VizError> {
         "scene": scene_json(&scene),
         "series": series(tr),
         "events": { "touchdown": tr.event("t_touchdown_s"), "finished": tr.event("t_finished_s") },
+        "pushes": tr.pushes.iter().take(MAX_PUSHES)
+            .map(|p| json!([r4(p.t_start), r4(p.t_end), p.face]))
+            .collect::<Vec<_>>(),
+        "n_pushes": tr.pushes.len(),
         // Only bounded values from the summary: a short outcome word and numbers.
         "summary": {
             "outcome": tr.name("outcome"),
@@ -103,6 +128,7 @@ pub fn html(tr: &Trace, sc: &Scenario) -> Result<String, VizError> {
             "base": [rgb(colours::BASE.0), rgb(colours::BASE.1)],
             "arm": rgb(colours::ARM), "trail": rgb(colours::TRAIL), "force": rgb(colours::FORCE),
             "axes": colours::AXES.iter().map(|c| rgb(*c)).collect::<Vec<_>>(),
+            "face": colours::FACE, "momentum": rgb(colours::MOMENTUM),
         },
     });
     // `</` inside a script element would end it; JSON never needs a raw one.

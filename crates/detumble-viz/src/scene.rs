@@ -1,9 +1,18 @@
 //! The scene of a run frame by frame, projected to 2D (metres): base and target as boxes, the
 //! arm as a polyline through the joints, the target's body axes, the tip, the contact force.
 //! Planar runs are seen along the inertial z axis; spatial ones through a fixed orthographic
-//! camera. Shared by the GIF ([`crate::anim`]) and the HTML replay ([`crate::replay`]).
+//! camera that follows the target's CoM (a long run drifts metres, which would shrink
+//! everything; the tip trail is then relative to the target). Spatial frames also mark the
+//! face in focus, pushed or targeted, with its point ([`crate::marks::focus_at`]), and the
+//! target's angular momentum as an arrow from its CoM, as long as the target's size at the
+//! first row's |L| (its body axes' length, and a third); every push gets a frame
+//! ([`crate::marks::snap_to_pushes`]). Shared by the GIF ([`crate::anim`]) and the HTML
+//! replay ([`crate::replay`]).
 
 use crate::VizError;
+use crate::marks::{
+    Cues, axis_label, closest_face, face_outline, focus_at, snap_to_pushes, target_momentum,
+};
 use crate::text::elide;
 use crate::trace::Trace;
 use detumble_core::algo::kinematics;
@@ -31,6 +40,10 @@ pub struct Camera {
 }
 
 impl Camera {
+    /// Unit vector from the scene toward the viewer.
+    pub fn toward_viewer(&self) -> Vector3<f64> {
+        self.right.cross(&self.up)
+    }
     /// Looking down the inertial z axis (x right, y up).
     pub fn top() -> Self {
         Self {
@@ -81,6 +94,27 @@ pub struct Frame {
     pub lambda: f64,
     /// Target |ω|, rad/s.
     pub spin: f64,
+    /// The face in focus (spatial runs).
+    pub face: Option<FaceMark>,
+    /// Target CoM and the end of its angular-momentum arrow (spatial runs).
+    pub momentum: Option<[P2; 2]>,
+    /// Target |L| about its CoM, N m s.
+    pub l_norm: f64,
+}
+
+/// The face in focus in a frame ([`crate::marks::Focus`], projected).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaceMark {
+    /// Its outline.
+    pub outline: Vec<P2>,
+    /// The point pushed or aimed at, when known.
+    pub point: Option<P2>,
+    /// Being pushed (rather than targeted).
+    pub pushing: bool,
+    /// Facing the camera (otherwise seen through the target).
+    pub front: bool,
+    /// `+x` ... `-z`, the target-frame axis of its normal.
+    pub label: String,
 }
 
 /// All frames plus what is fixed over the run.
@@ -90,8 +124,20 @@ pub struct Scene {
     pub frames: Vec<Frame>,
     /// View bounds [xmin, xmax, ymin, ymax], m.
     pub bounds: [f64; 4],
-    /// Top view (planar run).
+    /// Top view (planar run); otherwise the oblique view following the target.
     pub planar: bool,
+}
+
+/// A telemetry vector `{prefix}_{x,y,z}{suffix}` of `diagnostics.csv` at row `i`, if logged,
+/// finite and not zero.
+fn telemetry(tr: &Trace, prefix: &str, suffix: &str, i: usize) -> Option<Vector3<f64>> {
+    let c = |a: &str| {
+        tr.diag_col(&format!("{prefix}_{a}{suffix}"))
+            .get(i)
+            .copied()
+    };
+    let v = Vector3::new(c("x")?, c("y")?, c("z")?);
+    (v.iter().all(|x| x.is_finite()) && v.norm() > 0.0).then_some(v)
 }
 
 /// Whether a run stays in the x-y plane (top view).
@@ -108,6 +154,24 @@ fn is_planar(sc: &Scenario, tr: &Trace) -> bool {
         && flat("omega_t_w_y_rad_s")
         && flat("omega_b_w_x_rad_s")
         && flat("omega_b_w_y_rad_s")
+}
+
+/// A camera with the scene moved by `-shift` (the followed point's displacement).
+#[derive(Clone, Copy)]
+struct Shifted(Camera, Vector3<f64>);
+
+impl Shifted {
+    fn p(&self, v: &Vector3<f64>) -> P2 {
+        self.0.p(&(v - self.1))
+    }
+}
+
+/// The |L| the arrow is scaled to: the first finite, non-zero one (else zero: no arrow).
+fn reference_momentum(l_w: &[Vector3<f64>]) -> f64 {
+    l_w.iter()
+        .map(|l| l.norm())
+        .find(|n| n.is_finite() && *n > 0.0)
+        .unwrap_or(0.0)
 }
 
 fn quat(tr: &Trace, prefix: &str, i: usize) -> UnitQuaternion<f64> {
@@ -162,6 +226,18 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
     let lam_col = tr.push_n();
     let max_lam = lam_col.iter().copied().fold(0.0, f64::max);
     let force_scale = if max_lam > 0.0 { 0.5 / max_lam } else { 0.0 };
+    let body = &sc.model.target.body.base;
+    let momentum = target_momentum(tr, &body.inertia);
+    let l_ref = reference_momentum(&momentum.l_w);
+    // The arrow starts a little longer than the body axes.
+    let l_scale = if l_ref > 0.0 {
+        1.3 * axis_len / l_ref
+    } else {
+        0.0
+    };
+    let finished = tr.event("t_finished_s");
+    let toward = cam.toward_viewer();
+    let r_t0 = v3(tr, "r_t_w", "_m", 0);
     let mut data = ChaserData::new(model);
     let mut state = ChaserState::zeros(model);
     let mut out = Vec::new();
@@ -174,7 +250,17 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
         }
         idx.push(rows - 1);
     }
+    if !planar {
+        // Spatial pushes are often shorter than the time between frames.
+        snap_to_pushes(&mut idx, tr.t(), &tr.pushes);
+    }
     for i in idx {
+        let rt = v3(tr, "r_t_w", "_m", i);
+        // The oblique view follows the target's CoM.
+        let shift = Some(rt - r_t0)
+            .filter(|d| !planar && d.iter().all(|x| x.is_finite()))
+            .unwrap_or_else(Vector3::zeros);
+        let cam = Shifted(cam, shift);
         state.r_b_w = v3(tr, "r_b_w", "_m", i);
         state.quat_b_w = quat(tr, "quat_b_w", i);
         state.q = DVector::from_fn(n, |k, _| tr.col(&format!("q_{}_rad", k + 1))[i]);
@@ -189,7 +275,6 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
         let mut arm = vec![cam.p(&state.r_b_w)];
         arm.extend((1..=n).map(|k| cam.p(&data.origin_w[k])));
         arm.push(cam.p(&data.tip_pos_w));
-        let rt = v3(tr, "r_t_w", "_m", i);
         let at = *quat(tr, "quat_t_w", i).to_rotation_matrix().matrix();
         let target_px: Vec<P2> = target_local.iter().map(|c| cam.p(&(rt + at * c))).collect();
         let target_edges = edges(&target_pairs, &target_px);
@@ -207,6 +292,37 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
             (cam.p(&c), cam.p(&(c + f * force_scale)))
         });
         let w = v3(tr, "omega_t_w", "_rad_s", i);
+        let com = rt + at * body.com;
+        let l_w = momentum.l_w[i];
+        let (face, momentum_arrow) = if planar {
+            (None, None)
+        } else {
+            let cues = Cues {
+                contact: (lam > 0.0).then(|| {
+                    let (c, n) = (v3(tr, "p_c_w", "_m", i), v3(tr, "n_c_w", "", i));
+                    (at.tr_mul(&(c - rt)), at.tr_mul(&n))
+                }),
+                task_point_t: telemetry(tr, "task_point_t", "_m", i),
+                task_normal_t: telemetry(tr, "task_normal_t", "", i),
+            };
+            let face = focus_at(tr.t()[i], &tr.pushes, &cues, finished).and_then(|f| {
+                let k = closest_face(&target_faces, &f.normal_t)?;
+                let outline = face_outline(&target_local, &target_faces[k]);
+                Some(FaceMark {
+                    outline: outline.iter().map(|c| cam.p(&(rt + at * c))).collect(),
+                    point: f.point_t.map(|p| cam.p(&(rt + at * p))),
+                    pushing: f.pushing,
+                    front: (at * target_faces[k].0).dot(&toward) > 0.0,
+                    label: axis_label(&target_faces[k].0),
+                })
+            });
+            // At most three times the target's size, whatever |L| does.
+            let arrow = l_w * l_scale;
+            let arrow = arrow * (3.0 * axis_len / arrow.norm()).min(1.0);
+            let momentum_arrow = (l_scale > 0.0 && arrow.iter().all(|x| x.is_finite()))
+                .then(|| [cam.p(&com), cam.p(&(com + arrow))]);
+            (face, momentum_arrow)
+        };
         out.push(Frame {
             t: tr.t()[i],
             phase: elide(
@@ -224,6 +340,9 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
             // λ ≥ 0 by the contact law; adding 0.0 turns a logged -0.0 into 0.00 on screen.
             lambda: lam.max(0.0) + 0.0,
             spin: w.norm(),
+            face,
+            momentum: momentum_arrow,
+            l_norm: l_w.norm(),
         });
     }
     let mut b = [
@@ -239,6 +358,7 @@ pub fn frames(tr: &Trace, sc: &Scenario, max_frames: usize) -> Result<Scene, Viz
             .chain(&f.arm)
             .chain(&f.target)
             .chain(f.target_axes.iter())
+            .chain(f.momentum.iter().flatten())
         {
             // A NaN, infinite or absurdly far point (of a degenerate run) cannot be drawn
             // usefully, so it must not stretch the view (nor overflow its padding) either.

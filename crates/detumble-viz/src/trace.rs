@@ -8,7 +8,12 @@
 //! [`Trace::check_scenario`]) that the run is of the scenario given. Every refusal is one
 //! [`VizError::Input`] line naming the file and the line. The CSV syntax is [`crate::table`]'s.
 //! Controller telemetry columns of `diagnostics.csv` are optional here: the controller defines
-//! them, and the plots that use them leave them out when absent.
+//! them, and the plots that use them leave them out when absent. So are the summary's
+//! `pushes` ([`PushSpan`]; runs before it have none): an entry without a finite, ordered time
+//! span is left out.
+//!
+//! The target's inertia is not in the run files: [`Trace::read_for`] takes it from the scenario
+//! the run was checked against, for the pictures of its angular momentum ([`crate::marks`]).
 
 use crate::VizError;
 use crate::text::elide;
@@ -19,6 +24,75 @@ use std::path::Path;
 
 pub use crate::table::Table;
 use crate::table::shown;
+use detumble_core::BodyInertia;
+use nalgebra::Vector3;
+
+/// One push of `summary.json`'s `pushes` (what the pictures use of it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PushSpan {
+    /// First time with λ > 0, s.
+    pub t_start: f64,
+    /// Last time with λ > 0, s.
+    pub t_end: f64,
+    /// The pushed face's outward target-frame axis (from `"+x"` ... `"-z"`), if the face is one.
+    pub axis_t: Option<Vector3<f64>>,
+    /// The face label as written (elided), e.g. `+y`.
+    pub face: String,
+    /// The λ-weighted mean contact point, target frame, m (if finite).
+    pub point_t: Option<Vector3<f64>>,
+}
+
+/// Most pushes read from a summary (a chattering run may have many; the rest are left out).
+pub const MAX_PUSHES: usize = 5000;
+
+/// The target-frame axis of a face label `+x` ... `-z`.
+pub fn face_axis(label: &str) -> Option<Vector3<f64>> {
+    let mut c = label.chars();
+    let sign = match c.next()? {
+        '+' => 1.0,
+        '-' => -1.0,
+        _ => return None,
+    };
+    let k = match (c.next()?, c.next()) {
+        ('x', None) => 0,
+        ('y', None) => 1,
+        ('z', None) => 2,
+        _ => return None,
+    };
+    Some(Vector3::ith(k, sign))
+}
+
+/// The summary's pushes with a finite, ordered time span, in time order.
+fn read_pushes(summary: &Value) -> Vec<PushSpan> {
+    let Some(list) = summary["pushes"].as_array() else {
+        return Vec::new();
+    };
+    let mut out: Vec<PushSpan> = list
+        .iter()
+        .take(MAX_PUSHES)
+        .filter_map(|p| {
+            let (t_start, t_end) = (p["t_start_s"].as_f64()?, p["t_end_s"].as_f64()?);
+            if !(t_start.is_finite() && t_end.is_finite() && t_start <= t_end) {
+                return None;
+            }
+            let face = p["face"].as_str().unwrap_or("");
+            let point_t = p["point_t_m"].as_array().and_then(|a| {
+                let v: Vec<f64> = a.iter().filter_map(Value::as_f64).collect();
+                (a.len() == 3 && v.len() == 3 && v.iter().all(|x| x.is_finite()))
+                    .then(|| Vector3::new(v[0], v[1], v[2]))
+            });
+            Some(PushSpan {
+                t_start,
+                t_end,
+                axis_t: face_axis(face),
+                face: elide(face, 8),
+                point_t,
+            })
+        })
+        .collect();
+    out.sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
+    out
+}
 
 /// The columns every `diagnostics.csv` has, whatever the controller (its telemetry follows).
 pub use detumble_io::run::DIAG_FIXED;
@@ -90,6 +164,11 @@ pub struct Trace {
     pub summary: Value,
     /// Number of joints (from the `q_k_rad` columns).
     pub n_joints: usize,
+    /// The summary's pushes, in time order.
+    pub pushes: Vec<PushSpan>,
+    /// The target's mass properties, from the scenario ([`Trace::read_for`]); `None` when the
+    /// run was read without one.
+    pub target: Option<BodyInertia>,
     /// `summary.json` as read (for line numbers in messages).
     summary_text: String,
     /// The run directory.
@@ -155,14 +234,26 @@ impl Trace {
         diag.require(DIAG_FIXED, "not a Detumble diagnostics.csv?")?;
         same_rows(&series, &diag)?;
         let (summary, summary_text) = read_summary(&dir.join("summary.json"))?;
+        let pushes = read_pushes(&summary);
         Ok(Self {
             series,
             diag,
             summary,
             n_joints,
+            pushes,
+            target: None,
             summary_text,
             dir: dir.to_path_buf(),
         })
+    }
+
+    /// [`Trace::read`] and [`Trace::check_scenario`], keeping what the pictures need of the
+    /// scenario that the run files do not hold (the target's inertia).
+    pub fn read_for(dir: &Path, sc: &Scenario) -> Result<Self, VizError> {
+        let mut tr = Self::read(dir)?;
+        tr.check_scenario(sc)?;
+        tr.target = Some(sc.model.target.body.base.clone());
+        Ok(tr)
     }
 
     /// Checks that the run is of `sc`: the summary names it and the chaser has as many joints

@@ -1,14 +1,14 @@
 //! The pictures survive any values, in bounded time: the 3D run that used to hang the
 //! conservation plot, curves of 7e291, 0, NaN, ±inf, 1e-300, constant or single points on both
-//! axis kinds, run files whose every value is such, a 100,000-character scenario name, and
-//! 100,000 rows. Each is run under a time limit, so a hang fails the test instead of stalling
-//! the suite.
+//! axis kinds, run files whose every value is such (planar and spatial), pushes in the summary
+//! of every wrong shape, a 100,000-character scenario name, and 100,000 rows. Each is run
+//! under a time limit, so a hang fails the test instead of stalling the suite.
 
 mod common;
 mod runs;
 
 use detumble_io::scenario::load_scenario;
-use detumble_viz::plots::{Line, Panel, save};
+use detumble_viz::plots::{Line, Panel, Span, Spans, save};
 use runs::{edit, map_fields, planar, root, short_run, within};
 use std::borrow::Cow;
 use std::path::Path;
@@ -47,6 +47,28 @@ const NASTY: [f64; 11] = [
     1e20,
     -1.0,
 ];
+
+/// Spans of every nasty end, reversed, empty, far outside, and 20,000 tiny ones.
+fn nasty_spans() -> Spans {
+    let mut list: Vec<Span> = NASTY
+        .iter()
+        .flat_map(|a| NASTY.iter().map(move |b| (*a, *b)))
+        .map(|(t0, t1)| Span {
+            t0,
+            t1,
+            label: "n".repeat(1000),
+        })
+        .collect();
+    list.extend((0..20_000).map(|i| Span {
+        t0: f64::from(i) * 2e-5,
+        t1: f64::from(i) * 2e-5 + 1e-6,
+        label: "+y".into(),
+    }));
+    Spans {
+        legend: "spans".repeat(100),
+        list,
+    }
+}
 
 #[test]
 fn the_chart_survives_degenerate_curves_and_ranges() {
@@ -97,6 +119,7 @@ fn the_chart_survives_degenerate_curves_and_ranges() {
                         ],
                         log,
                         events: vec![(0.2, "event"), (f64::NAN, "nan"), (1e300, "far")],
+                        spans: nasty_spans(),
                     };
                     let name = format!("c{k}_{log}_{r}");
                     save(dir.path(), &name, &[panel], *range).unwrap();
@@ -155,6 +178,63 @@ fn run_files_full_of_degenerate_values_render_in_bounded_time() {
     });
 }
 
+/// A spatial run (the face marks and the momentum arrow) whose every value is degenerate, and
+/// summaries whose `pushes` are of every wrong shape and 6,000 long.
+#[test]
+fn spatial_marks_and_pushes_of_any_value_render_in_bounded_time() {
+    let mut sc = load_scenario(&root().join("scenarios/spatial_tumble.toml")).unwrap();
+    sc.settings.duration = 0.05;
+    let dir = tempfile::tempdir().unwrap();
+    let base = dir.path().join("base");
+    detumble_io::run::run(&sc, sc.controller.kind, &base, |_| {}).unwrap();
+    let copy = |name: &str| {
+        let out = dir.path().join(name);
+        std::fs::create_dir(&out).unwrap();
+        for f in ["timeseries.csv", "diagnostics.csv", "summary.json"] {
+            std::fs::copy(base.join(f), out.join(f)).unwrap();
+        }
+        out
+    };
+    for (k, value) in ["", "inf", "7e291", "0", "1e-300"].into_iter().enumerate() {
+        let run = copy(&format!("flood{k}"));
+        flood(&run, value);
+        let (r, s) = (run.clone(), sc.clone());
+        within(120, &format!("spatial render of {value:?}"), move || {
+            detumble_viz::render_run(&r, &s).unwrap()
+        });
+        assert!(run.join("animation.gif").exists(), "{value}");
+    }
+    let junk = r#"[1, "x", null, {"t_start_s": "a"}, {"t_start_s": 1e308, "t_end_s": -1e308},
+        {"t_start_s": 0.01, "t_end_s": 0.02, "face": "+w", "point_t_m": [1, "a"]},
+        {"t_start_s": 0.02, "t_end_s": 0.03, "face": 7, "point_t_m": [1e308, 1e308, 1e308]}]"#;
+    let many: Vec<String> = (0..6000)
+        .map(|i| {
+            let t = f64::from(i) * 1e-5;
+            format!(r#"{{"t_start_s": {t}, "t_end_s": {t}, "face": "+z"}}"#)
+        })
+        .collect();
+    for (k, pushes) in [
+        junk.to_string(),
+        format!("[{}]", many.join(",")),
+        "7".into(),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let run = copy(&format!("pushes{k}"));
+        edit(&run.join("summary.json"), |t| {
+            let mut v: serde_json::Value = serde_json::from_str(&t).unwrap();
+            v["pushes"] = serde_json::from_str(&pushes).unwrap();
+            serde_json::to_string_pretty(&v).unwrap()
+        });
+        let (r, s) = (run.clone(), sc.clone());
+        within(120, &format!("render with pushes {k}"), move || {
+            detumble_viz::render_run(&r, &s).unwrap()
+        });
+        png_ok(&run.join("plots/angular_momentum.png"));
+    }
+}
+
 #[test]
 fn a_huge_scenario_name_is_elided_in_every_picture() {
     let mut sc = planar();
@@ -209,6 +289,7 @@ fn many_rows_give_bounded_pictures() {
     );
     for p in [
         "spin",
+        "angular_momentum",
         "joint_torques",
         "base_drift",
         "conservation",

@@ -2,7 +2,9 @@
 //! over the W3C WebDriver HTTP protocol (a few requests, written here over a plain TCP socket).
 //! Loads `replay.html` of the demo run from a file:// URL (no network), checks that the page
 //! ran without script errors, that a screenshot is not blank, and that moving the scrubber
-//! changes the scene, and that Play (at 8x) advances it.
+//! changes the scene, and that Play (at 8x) advances it. Then the replay of the spatial demo's
+//! first push: no script errors, the momentum panel with its push, and a frame in the push that
+//! draws the pushed face.
 //!
 //! Without Chromium or chromedriver the test is skipped with a message, unless
 //! `DETUMBLE_REQUIRE_BROWSER=1` (set by `.ci/run`), which turns a missing browser into a failure.
@@ -285,4 +287,45 @@ fn replay_plays_in_headless_chromium() {
     );
     let errors = d.exec("return window.__errors;");
     assert_eq!(errors, json!([]), "errors after interaction: {errors}");
+
+    // The spatial demo's approach and first push.
+    let mut sc =
+        detumble_io::scenario::load_scenario(&root.join("scenarios/spatial_tumble.toml")).unwrap();
+    sc.settings.duration = 8.0;
+    let out = dir.path().join("spatial");
+    detumble_io::run::run(&sc, sc.controller.kind, &out, |_| {}).unwrap();
+    detumble_viz::render_run(&out, &sc).unwrap();
+    let url = format!(
+        "file://{}",
+        out.join("replay.html").canonicalize().unwrap().display()
+    );
+    http(
+        port,
+        "POST",
+        &format!("/session/{}/url", d.session),
+        Some(&json!({ "url": url })),
+    );
+    let state = d.exec(
+        "return [window.__replayReady === true, window.__errors || ['no error hook'],          D.scene.planar, D.pushes.length, !!D.series.l_abs, document.getElementById('series').height];",
+    );
+    assert_eq!(
+        state[0], true,
+        "spatial page did not finish drawing: {state}"
+    );
+    assert_eq!(state[1], json!([]), "console/script errors: {}", state[1]);
+    assert_eq!(state[2], false, "{state}");
+    assert!(state[3].as_u64().is_some_and(|n| n >= 1), "{state}");
+    assert_eq!(
+        (&state[4], &state[5]),
+        (&json!(true), &json!(560)),
+        "{state}"
+    );
+    // A frame in the push, drawn with and without its face mark: the mark shows.
+    let pushed = d.exec(
+        "var i = F.findIndex(function (f) { return f.face && f.face.pushing; }); if (i < 0) return null;          show(i); var a = sc.toDataURL(); var m = F[i].face; F[i].face = null; drawScene(i); var b = sc.toDataURL();          F[i].face = m; show(i); return [a !== b, m.label, statusEl.textContent];",
+    );
+    assert_eq!(pushed[0], true, "the pushed face does not show: {pushed}");
+    assert_eq!(pushed[1], "-x", "{pushed}");
+    let errors = d.exec("return window.__errors;");
+    assert_eq!(errors, json!([]), "errors on the spatial replay: {errors}");
 }

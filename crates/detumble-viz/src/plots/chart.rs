@@ -1,5 +1,5 @@
 //! Chart machinery shared by every plot: one figure of stacked panels (linear or log y, event
-//! markers, legend) rendered to PNG and SVG at [`SIZE`] with the embedded DejaVu Sans, curves
+//! markers, labelled shaded spans, legend) rendered to PNG and SVG at [`SIZE`] with the embedded DejaVu Sans, curves
 //! decimated by bucket min/max so spikes survive. Knows nothing of runs or their columns.
 //!
 //! Bounded for any input: every axis range goes through [`safe_linear`] or [`safe_log`] before
@@ -7,10 +7,13 @@
 //! points are kept inside the axes, curves are decimated to a fixed budget, and titles and
 //! labels are elided to a fixed length.
 
+use super::spans::{SPAN_FILL, shown_spans};
+pub use super::spans::{Span, Spans};
 use crate::text::elide;
 use crate::{VizError, staged};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
@@ -175,9 +178,9 @@ fn err<E: std::fmt::Debug>(e: E) -> VizError {
     VizError::Draw(format!("{e:?}"))
 }
 
-/// A chart of `curves` on `area`, with vertical markers at `events`.
+/// A chart of `curves` on `area`, with vertical markers at `events` and shaded `spans`.
 macro_rules! chart_body {
-    ($area:expr, $title:expr, $xlab:expr, $ylab:expr, $x:expr, $yr:expr, $curves:expr, $events:expr, $ylo:expr, $yhi:expr, $yfmt:expr) => {{
+    ($area:expr, $title:expr, $xlab:expr, $ylab:expr, $x:expr, $yr:expr, $curves:expr, $events:expr, $spans:expr, $ylo:expr, $yhi:expr, $ylabel_at:expr, $yfmt:expr) => {{
         let mut c = ChartBuilder::on($area)
             .caption($title, (FONT, 26))
             .margin(18)
@@ -194,6 +197,40 @@ macro_rules! chart_body {
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
+        let spans = shown_spans(&$spans.list, $x);
+        if !spans.is_empty() {
+            // A light fill, and an edge that keeps the narrowest spans visible.
+            let (fill, edge) = (
+                SPAN_FILL.mix(0.3).filled(),
+                SPAN_FILL.mix(0.7).stroke_width(1),
+            );
+            c.draw_series(
+                spans
+                    .iter()
+                    .map(|s| Rectangle::new([(s.0, $ylo), (s.1, $yhi)], edge)),
+            )
+            .map_err(err)?;
+            c.draw_series(
+                spans
+                    .iter()
+                    .map(|s| Rectangle::new([(s.0, $ylo), (s.1, $yhi)], fill)),
+            )
+            .map_err(err)?
+            .label(elide(&$spans.legend, MAX_LABEL))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], fill));
+            let style = TextStyle::from((FONT, 17).into_font())
+                .color(&RGBColor(120, 70, 0))
+                .pos(Pos::new(HPos::Center, VPos::Top));
+            c.draw_series(spans.iter().filter_map(|s| {
+                let row = s.3?;
+                Some(Text::new(
+                    s.2.clone(),
+                    (0.5 * (s.0 + s.1), $ylabel_at(row)),
+                    style.clone(),
+                ))
+            }))
+            .map_err(err)?;
+        }
         for (i, (label, points)) in $curves.into_iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
             c.draw_series(LineSeries::new(points, color.stroke_width(2)))
@@ -244,6 +281,8 @@ pub struct Panel<'a> {
     pub log: bool,
     /// Event markers.
     pub events: Vec<(f64, &'a str)>,
+    /// Shaded intervals.
+    pub spans: Spans,
 }
 
 /// The curves of `p` as drawn: labels elided, decimated, and only points inside the axes
@@ -292,8 +331,10 @@ fn draw_panel<DB: DrawingBackend>(
             (lo..hi).log_scale(),
             curves,
             p.events,
+            p.spans,
             lo,
             hi,
+            |row: usize| hi * (lo / hi).powf(0.01 + 0.05 * row as f64),
             &fmt
         );
     } else {
@@ -316,8 +357,10 @@ fn draw_panel<DB: DrawingBackend>(
             lo..hi,
             curves,
             p.events,
+            p.spans,
             lo,
             hi,
+            |row: usize| hi - (hi - lo) * (0.01 + 0.05 * row as f64),
             &fmt
         );
     }

@@ -1,5 +1,7 @@
 //! The plots of a run (PNG and SVG, 1200 x 800), drawn with plotters from the run's files: target
-//! spin with touch-down and FINISHED marked, contact force with the push reference, tip error in
+//! spin with touch-down and FINISHED marked, the target's angular momentum (|L_t| and its body
+//! components, every push of `summary.json` shaded and its face named; with the scenario's
+//! inertia, [`crate::trace::Trace::read_for`]), contact force with the push reference, tip error in
 //! the target frame, joint torques, base drift, conservation errors (log scale); and the spin
 //! overlay of `compare`. Text uses the embedded DejaVu Sans (plotters' `ab_glyph`), so no
 //! system font library is involved.
@@ -10,10 +12,12 @@
 //! is absent is left out, and so is a panel or figure left without curves.
 
 pub mod chart;
+mod spans;
 
-pub use chart::{Line, Panel, SIZE, register_font, save};
+pub use chart::{Line, Panel, SIZE, Span, Spans, register_font, save};
 
 use crate::VizError;
+use crate::marks;
 use crate::text::elide;
 use crate::trace::{MAX_NAME_CHARS, Trace};
 use std::borrow::Cow;
@@ -52,6 +56,7 @@ pub fn run_plots<'t>(tr: &'t Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError
             lines,
             log,
             events: events.clone(),
+            spans: Spans::default(),
         }
     };
     // Spin.
@@ -72,6 +77,40 @@ pub fn run_plots<'t>(tr: &'t Trace, dir: &Path) -> Result<Vec<PathBuf>, VizError
         )],
         x,
     )?);
+    // The target's angular momentum about its CoM, with every push shaded and its face named
+    // (needs the target's inertia: a trace read with its scenario).
+    if let Some(body) = &tr.target {
+        let m = marks::target_momentum(tr, &body.inertia);
+        let body_axis = |k: usize| m.l_body.iter().map(|l| l[k]).collect::<Vec<_>>();
+        let mut panel = p(
+            "target angular momentum about its CoM",
+            "angular momentum (N m s)",
+            vec![
+                line(
+                    "|L_t|",
+                    t,
+                    m.l_body.iter().map(|l| l.norm()).collect::<Vec<_>>(),
+                ),
+                line("L_t x (body)", t, body_axis(0)),
+                line("L_t y (body)", t, body_axis(1)),
+                line("L_t z (body)", t, body_axis(2)),
+            ],
+            false,
+        );
+        panel.spans = Spans {
+            legend: "push (the face pushed above it)".into(),
+            list: tr
+                .pushes
+                .iter()
+                .map(|p| Span {
+                    t0: p.t_start,
+                    t1: p.t_end,
+                    label: p.face.clone(),
+                })
+                .collect(),
+        };
+        files.extend(save(dir, "angular_momentum", &[panel], x)?);
+    }
     let mut force = vec![line("λ (contact push)", t, tr.push_n())];
     let fref = tr.diag_col("f_ref_n");
     if fref.iter().any(|v| v.is_finite()) {
@@ -268,6 +307,7 @@ pub fn compare_spin(runs: &[Trace], dir: &Path) -> Result<Vec<PathBuf>, VizError
             lines,
             log: false,
             events: Vec::new(),
+            spans: Spans::default(),
         }],
         x,
     )
