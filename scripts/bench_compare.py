@@ -9,11 +9,14 @@ Pinocchio side (pip install pin), one thread, no Python in the timed loop where 
                     call on an empty model (no joints), so only the C++ work remains.
 Detumble side: `detumble bench-dynamics` (release build), median of 7 samples.
 
-Whole scenario: `cargo bench -p detumble-io --bench world` (the planar detumbling, chaser +
-target + contact + hybrid controller, RK4 at 1 ms, best of 7, no file output) and `detumble demo`
-(the same with every output written); peer figure: MuJoCo's RK4 `mj_step` on the same chaser URDF
-alone (free base, no target, no controller, no contact), stepped in C by `mujoco.rollout`, best
+Whole scenarios: `cargo bench -p detumble-io --bench world` (the planar detumbling, 12 s, and
+the first 60 s of the spatial one, chaser + target + contact + hybrid controller, RK4 at 1 ms,
+best of 5, timed in turns in one process, no file output) and `detumble demo` (the planar one
+with every output written); peer figures: MuJoCo's RK4 `mj_step` on the same chaser URDF alone
+(free base, no target, no controller, contacts off), stepped in C by `mujoco.rollout`, median
 of 7 (pip install mujoco).
+
+Writes the top of BENCHMARKS.md (up to its "## Campaigns" section, which other scripts keep).
 
 Run: python3 scripts/bench_compare.py          (builds the release binary first)
 """
@@ -27,7 +30,12 @@ import numpy as np
 import pinocchio as pin
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-MODELS = ["planar_chaser", "arm7_3d"]
+MODELS = ["planar_chaser", "arm7_3d", "chaser7"]
+# Joint angles the MuJoCo peer starts from: the demos' initial poses (deg).
+POSES = {
+    "planar_chaser": [67.23, -105.70, 38.47],
+    "chaser7": [-6.612, -18.873, 15.988, 90.594, -23.671, -76.814, 28.798],
+}
 BATCH = 20000
 
 
@@ -85,17 +93,20 @@ def detumble_times(path, binary):
     return json.loads(out)
 
 
-def mujoco_chaser_ns(path, nstep=12000):
+def mujoco_chaser_ns(name, nstep=12000):
     import mujoco
     import mujoco.rollout as rollout
-    spec = mujoco.MjSpec.from_file(str(path))
+    spec = mujoco.MjSpec.from_file(str(ROOT / "models" / f"{name}.urdf"))
     spec.worldbody.first_body().add_freejoint()
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
     spec.option.timestep = 1e-3
     spec.option.gravity = [0.0, 0.0, 0.0]
+    # The dynamics alone: chaser7's collision shapes would otherwise collide among themselves.
+    spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     m = spec.compile()
     d = mujoco.MjData(m)
-    d.qpos[7:10] = np.radians([67.23, -105.70, 38.47])
+    q = POSES[name]
+    d.qpos[7:7 + len(q)] = np.radians(q)
     d.qvel[:] = 0.01
     kind = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state0 = np.zeros(mujoco.mj_stateSize(m, kind))
@@ -107,13 +118,17 @@ def mujoco_chaser_ns(path, nstep=12000):
 def world_figures(binary):
     out = subprocess.run(["cargo", "bench", "-q", "-p", "detumble-io", "--bench", "world"], cwd=ROOT,
                          check=True, capture_output=True, text=True).stdout
-    line = next(l for l in out.splitlines() if l.startswith("planar_detumble"))
-    ns = float(line.split(" ns/step")[0].split()[-1])
+
+    def ns_of(prefix):
+        line = next(l for l in out.splitlines() if l.startswith(prefix))
+        return float(line.split(" ns/step")[0].split()[-1])
+
+    planar, spatial = ns_of("planar_detumble"), ns_of("spatial_tumble")
     rtfs = []
     for _ in range(5):
         subprocess.run([str(binary), "demo", "--quiet", "--out", "/tmp/detumble-bench-demo"], cwd=ROOT, check=True)
         rtfs.append(json.loads(pathlib.Path("/tmp/detumble-bench-demo/summary.json").read_text())["real_time_factor"])
-    return ns, sorted(rtfs)[2]
+    return planar, spatial, sorted(rtfs)[2]
 
 
 def main():
@@ -126,9 +141,11 @@ def main():
         d = detumble_times(path, binary)
         rows.append((name, d, p))
         print(name, json.dumps(d), json.dumps(p))
-    world_ns, demo_rtf = world_figures(binary)
-    mj_ns, mj_version = mujoco_chaser_ns(ROOT / "models" / "planar_chaser.urdf")
-    print("world ns/step", world_ns, "demo rtf", demo_rtf, "mujoco chaser ns/step", mj_ns)
+    world_ns, spatial_ns, demo_rtf = world_figures(binary)
+    mj_ns, mj_version = mujoco_chaser_ns("planar_chaser")
+    mj7_ns, _ = mujoco_chaser_ns("chaser7")
+    print("world ns/step", world_ns, "spatial ns/step", spatial_ns, "demo rtf", demo_rtf,
+          "mujoco chaser ns/step", mj_ns, "mujoco chaser7 ns/step", mj7_ns)
     cpu = "unknown"
     try:
         cpu = next(l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name"))
@@ -180,9 +197,35 @@ def main():
         "RK4 stages of both bodies with contact, plus the controller's own evaluation of the measured",
         "state: kinematics, H, c, tip Jacobian, J*, H*, c*).",
         "",
+        "## Whole scenario: the spatial detumbling",
+        "",
+        "`scenarios/spatial_tumble.toml` (`detumble demo spatial`): the 7-DOF chaser7 on a 400 kg base,",
+        "a 300 kg box in a non-principal tumble, the push cycle choosing faces and points, thrusters",
+        "between pushes, the null-space objective; the first 60 s (SELECT, transits, pushes), timed in",
+        "turns with the planar scenario in the same process.",
+        "",
+        "| what | per step (ns) | real-time factor |",
+        "|---|---:|---:|",
+        f"| Detumble, spatial world, no file output (`cargo bench -p detumble-io --bench world`) | {spatial_ns:.0f} | {1e6 / spatial_ns:.0f}x |",
+        f"| the same run's planar world (above) | {world_ns:.0f} | {1e6 / world_ns:.0f}x |",
+        f"| MuJoCo {mj_version} RK4 `mj_step`, chaser7 alone (no target, contact, controller) | {mj7_ns:.0f} | {1e6 / mj7_ns:.0f}x |",
+        "",
+        f"The spatial world runs at {world_ns / spatial_ns:.2f}x the planar world's real-time factor (the issue's goal:",
+        f"at least 0.4x; 7 joints against 3) and steps {mj7_ns / spatial_ns:.1f}x faster than MuJoCo's chaser7 alone.",
+        "What it took is in `crates/detumble-core/src/control/forecast.rs` (SELECT's prediction carried",
+        "from sample to sample), `sampled.rs` and `reach.rs` (the selection's lattice worked out once,",
+        "the points out of reach skipped by a disc per face), `eigen.rs` (σ_min(J*) by a warm-started,",
+        "certified Rayleigh-quotient iteration) and `sim/collision.rs` (a bounding-sphere broad phase).",
+        "",
     ]
-    (ROOT / "BENCHMARKS.md").write_text("\n".join(lines))
-    print("wrote", ROOT / "BENCHMARKS.md")
+    path = ROOT / "BENCHMARKS.md"
+    kept = ""
+    if path.exists():
+        old = path.read_text()
+        at = old.find("\n## Campaigns")
+        kept = old[at:] if at >= 0 else ""
+    path.write_text("\n".join(lines) + kept)
+    print("wrote", path)
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ pub mod algo;
 pub mod contact;
 pub mod control;
 pub mod data;
+pub mod eigen;
 pub mod error;
 #[doc(hidden)]
 pub mod integrate;

@@ -11,31 +11,38 @@
 use super::hybrid::HybridController;
 use super::motion::{Retreat, Transit, attitude_for};
 use super::normal::NormalInput;
-use super::select::{TargetMotion, select};
+pub use super::reach::{Comfort, FACE_CONE_DEG, REACH_SHARE, comfortable};
+use super::sampled::select_sampled;
+use super::select::TargetMotion;
 use super::supervisor::{PushEnd, Watch};
 use super::task::{Bodies, Relative, TaskFrame};
 use super::{Command, Measurement, Phase};
 use crate::algo::{crba, generalized, kinematics};
 use crate::data::ChaserData;
+use crate::eigen::MinEigen;
 use crate::model::ChaserModel;
 use crate::state::ChaserState;
 use nalgebra::{DVector, Matrix6, Vector3, Vector6};
 
 /// Null-space objective of a redundant arm: joint accelerations along the gradient of a
 /// joint-limit potential (toward each joint's mid-range) and of σ_min(J*) (away from
-/// singularities), the latter by central differences every [`NullSpace::EVERY`] samples (seven
-/// extra evaluations of J* each time, so its cost per sample stays small).
+/// singularities), the latter by central differences every [`NullSpace::EVERY`] samples (two
+/// extra evaluations of J* per joint each time, so its cost per sample stays small).
 #[derive(Debug, Clone)]
 pub struct NullSpace {
     data: ChaserData,
     state: ChaserState,
     grad: DVector<f64>,
     count: usize,
+    min_eigen: MinEigen,
 }
 
 impl NullSpace {
-    /// Samples between two gradients of σ_min.
-    pub const EVERY: usize = 20;
+    /// Samples between two gradients of σ_min: 10 Hz at 1 kHz control. The arm turns by
+    /// milliradians in that time, so the gradient hardly changes; every 20 samples it cost a
+    /// tenth of a spatial sample (the shipped demo's outcome, pushes and finish time are the
+    /// same at 20, 40 and 100).
+    pub const EVERY: usize = 100;
 
     pub(super) fn new(model: &ChaserModel) -> Self {
         Self {
@@ -43,6 +50,7 @@ impl NullSpace {
             state: ChaserState::zeros(model),
             grad: DVector::zeros(model.n()),
             count: 0,
+            min_eigen: MinEigen::default(),
         }
     }
 
@@ -56,7 +64,7 @@ impl NullSpace {
         let j = &d.j_star;
         let g: Matrix6<f64> =
             Matrix6::from_fn(|a, b| (0..model.n()).map(|k| j[(a, k)] * j[(b, k)]).sum::<f64>());
-        let lambda: f64 = g.symmetric_eigenvalues().min();
+        let lambda: f64 = self.min_eigen.of(&g);
         lambda.max(0.0).sqrt()
     }
 
@@ -270,17 +278,21 @@ impl HybridController {
         };
         let a = &self.p.approach;
         let horizon = 2.0 + a.sync_s + a.standoff_m / a.speed_m_s;
-        let future = self
-            .torque_free
-            .as_ref()
-            .map_or(motion, |tf| tf.predict(&motion, horizon, 0.01));
+        let future = match &self.torque_free {
+            Some(tf) => self.forecast.ahead(tf, &motion, m.t, horizon, self.p.dt),
+            None => motion,
+        };
         let planar = self.p.planar();
         let (p_t, n_t, tau_u_t) = if self.auto {
-            let p1 = self.res.data.origin_w[1];
-            let (reach, keep) = (self.reach_max, REACH_SHARE);
-            let back = a.standoff_m + self.p.tip_radius;
-            let reachable = |p_w: &Vector3<f64>, n_w: &Vector3<f64>| {
-                comfortable(p_w, n_w, &p1, back, keep * reach)
+            // The shoulder in the target frame at the predicted attitude (the points are
+            // tested there).
+            let p1_t = future
+                .quat_w
+                .inverse_transform_vector(&(self.res.data.origin_w[1] - future.r_w));
+            let reachable = Comfort {
+                p1: p1_t,
+                back: a.standoff_m + self.p.tip_radius,
+                reach: REACH_SHARE * self.reach_max,
             };
             // Scored against the angular momentum, not the rate (see `momentum_efficiency`):
             // `select` ranks by `-v·τ_u` for the `omega_t` it is given.
@@ -288,12 +300,13 @@ impl HybridController {
                 omega_t: self.p.target_inertia_t * future.omega_t,
                 ..future
             };
-            let Some(c) = select(
+            let Some(c) = select_sampled(
                 &self.faces,
                 &by_momentum,
                 &b.p_h_w,
-                &self.select,
+                self.select.eta_min,
                 Some(&reachable),
+                &mut self.scratch,
             ) else {
                 return;
             };
@@ -318,6 +331,7 @@ impl HybridController {
         };
         goal.r_hd_t = attitude_for(&b.a_t_w.tr_mul(&b.a_h_w), &axis, &n_t);
         goal.free_roll = !planar;
+        self.forecast.clear();
         self.tau_u_t = tau_u_t;
         self.k_omega = self.p.k_omega_for(&tau_u_t);
         if !planar {
@@ -444,36 +458,15 @@ impl HybridController {
     }
 }
 
-/// Share of the arm's reach a chosen point (and its standoff) may use.
-pub const REACH_SHARE: f64 = 0.85;
-
 /// Largest share of a point's brakable angular momentum the touch-down impact may take.
 pub const TOUCH_SHARE: f64 = 0.25;
 /// Slowest touch-down, m/s.
 pub const MIN_TOUCH_SPEED_M_S: f64 = 5e-4;
 
 /// Largest angle between a pushed face's outward normal and the direction from the point to
-/// the arm's shoulder for a push to start, deg: beyond it the wrist must bend too far to push
-/// along the normal, and the face turns out of the arm's workspace during the push.
-pub const FACE_CONE_DEG: f64 = 65.0;
-/// ... and for a push to go on, deg (a push that turns beyond it is released).
+/// the arm's shoulder for a push to go on, deg (a push that turns beyond it is released; to
+/// start one, [`FACE_CONE_DEG`]).
 pub const PUSH_CONE_DEG: f64 = 80.0;
-
-/// Whether a point `p_w` with outward normal `n_w` is a comfortable push for an arm whose first
-/// joint is at `p1`: the standoff point `back` m out along the normal and the point within
-/// `reach`, and the normal within [`FACE_CONE_DEG`] of the direction to the shoulder.
-pub fn comfortable(
-    p_w: &Vector3<f64>,
-    n_w: &Vector3<f64>,
-    p1: &Vector3<f64>,
-    back: f64,
-    reach: f64,
-) -> bool {
-    let to_arm = (p1 - p_w).normalize();
-    (p_w + n_w * back - p1).norm() <= reach
-        && (p_w - p1).norm() <= reach
-        && n_w.dot(&to_arm) >= FACE_CONE_DEG.to_radians().cos()
-}
 
 /// The base wrench `[F_0; N_0]` a command applies (thrusters plus the wheels' torque on the
 /// base), inertial, at the base CoM.

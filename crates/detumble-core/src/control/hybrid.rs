@@ -12,12 +12,14 @@ use super::approach::Approach;
 use super::base::BaseControl;
 use super::config::{ConfigError, ContactChoice, ControllerConfig, ControllerKind, PushSchedule};
 use super::cycle::NullSpace;
+use super::forecast::Forecast;
 use super::motion::{Retreat, Transit, bounding_radius};
 use super::normal::{Admittance, InertialAnchor, NormalLaw, NormalRef, PositionRamp};
 use super::params::HybridParams;
 use super::pid::Tracking;
 use super::resolve::Resolver;
-use super::select::{Face, SelectParams, TorqueFree, faces};
+use super::sampled::{SampledFace, Scratch, sample_faces};
+use super::select::{SelectParams, TorqueFree, faces};
 use super::simple::{JointHold, NoControl};
 use super::supervisor::{FinishRule, Supervisor};
 use super::task::{Bodies, Relative, TaskFrame};
@@ -105,8 +107,13 @@ pub struct HybridController {
     /// `k_ω` and `τ_u` of the current point.
     pub(super) k_omega: f64,
     pub(super) tau_u_t: Vector3<f64>,
-    pub(super) faces: Vec<Face>,
+    /// The target's faces with their selection lattices (empty for a given point).
+    pub(super) faces: Vec<SampledFace>,
+    /// The selection's ranking buffer.
+    pub(super) scratch: Scratch,
     pub(super) torque_free: Option<TorqueFree>,
+    /// The prediction SELECT keeps while it waits.
+    pub(super) forecast: Forecast,
     pub(super) select: SelectParams,
     pub(super) reach_max: f64,
     pub(super) base: BaseControl,
@@ -232,12 +239,14 @@ impl HybridController {
             telemetry: [f64::NAN; 16],
             k_omega: p.k_omega,
             tau_u_t: p.tau_u_t,
+            scratch: Scratch::new(),
             faces: if auto {
-                faces(&world.target.geometry)
+                sample_faces(&faces(&world.target.geometry), &select)
             } else {
                 Vec::new()
             },
             torque_free: TorqueFree::of(&world.target),
+            forecast: Forecast::default(),
             select,
             reach_max,
             base,

@@ -54,6 +54,10 @@ pub struct Transit {
     planar: bool,
     /// Lift mid-way, m: the clearance, in proportion to the turn of the normal (up to 90 deg).
     lift: f64,
+    /// The two tip attitudes as quaternions, converted once (`from_matrix` iterates: it was a
+    /// few per cent of a spatial run when done every sample).
+    q_from: UnitQuaternion<f64>,
+    q_to: UnitQuaternion<f64>,
 }
 
 impl Transit {
@@ -74,6 +78,8 @@ impl Transit {
         // The lift's peak acceleration is 24 lift / T²: keep it at `accel`.
         let t_lift = (24.0 * lift / accel).sqrt();
         let duration = (dist / speed).max(turn / rate).max(t_lift).max(0.5);
+        let q_from = UnitQuaternion::from_matrix(&from.r_hd_t);
+        let q_to = UnitQuaternion::from_matrix(&to.r_hd_t);
         Self {
             from,
             to,
@@ -81,6 +87,8 @@ impl Transit {
             duration,
             planar,
             lift,
+            q_from,
+            q_to,
         }
     }
 
@@ -117,8 +125,7 @@ impl Transit {
         let n = Unit::new_normalize(a.n_t)
             .try_slerp(&Unit::new_normalize(b.n_t), s, 1e-9)
             .map_or_else(|| if s < 0.5 { a.n_t } else { b.n_t }, |n| n.into_inner());
-        let qa = UnitQuaternion::from_matrix(&a.r_hd_t);
-        let qb = UnitQuaternion::from_matrix(&b.r_hd_t);
+        let (qa, qb) = (self.q_from, self.q_to);
         let r = qa
             .try_slerp(&qb, s, 1e-9)
             .unwrap_or(if s < 0.5 { qa } else { qb });

@@ -11,6 +11,7 @@
 
 use crate::algo::{crba, generalized, jacobian, kinematics, rnea};
 use crate::data::{ChaserData, Matrix6xX};
+use crate::eigen::MinEigen;
 use crate::model::ChaserModel;
 use crate::state::ChaserState;
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
@@ -54,6 +55,8 @@ pub struct Resolver {
     jt: Matrix6xX,
     /// Task row directions `[linear; angular]` of the free-roll rows 3 and 4, inertial.
     roll_rows: [Vector6<f64>; 2],
+    /// σ_min² of the task rows, warm started sample to sample.
+    min_eigen: MinEigen,
     /// Null-space joint acceleration added to the damping (an objective's gradient, e.g. away
     /// from joint limits and singularities), s⁻²·rad; used when n > task rows.
     pub null_bias: DVector<f64>,
@@ -86,6 +89,7 @@ impl Resolver {
             free_roll_axis_e: None,
             jt: Matrix6xX::zeros(n),
             roll_rows: [Vector6::zeros(); 2],
+            min_eigen: MinEigen::default(),
             null_bias: DVector::zeros(n),
             qdd: DVector::zeros(n),
             qdd0: DVector::zeros(n),
@@ -224,7 +228,7 @@ impl Resolver {
         let lambda_min = if m == 3 {
             min_eigenvalue_sym3(&g.fixed_view::<3, 3>(0, 0).into_owned())
         } else {
-            g.symmetric_eigenvalues().min()
+            self.min_eigen.of(&g)
         };
         self.sigma_min = lambda_min.max(0.0).sqrt();
         // Near a singularity the inverse is damped, the more the closer (Nakamura's damped

@@ -168,9 +168,21 @@ pub fn braking(
     n_t: &Vector3<f64>,
 ) -> (f64, f64, Vector3<f64>) {
     let tau_u = torque_per_newton_t(p_t, n_t);
-    let b = -omega_t.dot(&tau_u);
-    let scale = omega_t.norm() * tau_u.norm();
-    (b, if scale > 1e-300 { b / scale } else { 0.0 }, tau_u)
+    let (b, eta) = braking_with(omega_t, omega_t.norm(), &tau_u, tau_u.norm());
+    (b, eta, tau_u)
+}
+
+/// [`braking`] for a `τ_u` and norms already at hand: `(b, η)`.
+#[inline]
+pub(crate) fn braking_with(
+    omega_t: &Vector3<f64>,
+    omega_norm: f64,
+    tau_u: &Vector3<f64>,
+    tau_norm: f64,
+) -> (f64, f64) {
+    let b = -omega_t.dot(tau_u);
+    let scale = omega_norm * tau_norm;
+    (b, if scale > 1e-300 { b / scale } else { 0.0 })
 }
 
 /// What the selection asks of a point.
@@ -221,10 +233,61 @@ pub fn best_point_on_face(
     params: &SelectParams,
     accept: &dyn Fn(&Vector3<f64>) -> bool,
 ) -> Option<Candidate> {
+    best_point_within(face, omega_t, params, None, accept)
+}
+
+/// A disc in a face's `(u, v)` outside which no point is reachable (a bound from the caller's
+/// [`Reach`]; points outside it are not ranked or asked).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Disc {
+    /// Centre, m.
+    pub centre: Vector2<f64>,
+    /// Squared radius with the caller's rounding margin in it (negative: nothing inside), m².
+    pub radius2: f64,
+}
+
+impl Disc {
+    /// Whether `uv` lies outside.
+    #[inline]
+    pub fn excludes(&self, uv: &Vector2<f64>) -> bool {
+        (uv - self.centre).norm_squared() > self.radius2
+    }
+}
+
+/// [`best_point_on_face`] skipping the points outside `disc`.
+pub(crate) fn best_point_within(
+    face: &Face,
+    omega_t: &Vector3<f64>,
+    params: &SelectParams,
+    disc: Option<Disc>,
+    accept: &dyn Fn(&Vector3<f64>) -> bool,
+) -> Option<Candidate> {
+    let mut buf = [(0.0, 0.0, Vector2::zeros()); MAX_GRID * MAX_GRID];
+    let mut len = 0;
+    for_each_lattice_point(face, params, |uv| {
+        if disc.is_some_and(|d| d.excludes(&uv)) {
+            return;
+        }
+        let (b, eta, _) = braking(omega_t, &face.point_t(&uv), &face.normal_t);
+        if b > 0.0 && eta >= params.eta_min {
+            buf[len] = (b, eta, uv);
+            len += 1;
+        }
+    });
+    pick(&mut buf[..len], face, accept)
+}
+
+/// Calls `f` with the `(u, v)` of every point of the `grid × grid` lattice on the face shrunk
+/// by the edge margin that keeps the margin to every edge, row by row (at most [`MAX_GRID`]²).
+pub(crate) fn for_each_lattice_point(
+    face: &Face,
+    params: &SelectParams,
+    mut f: impl FnMut(Vector2<f64>),
+) {
     let n = params.grid.clamp(1, MAX_GRID);
     let span = face.half - Vector2::repeat(params.edge_margin);
     if span.x < 0.0 || span.y < 0.0 {
-        return None;
+        return;
     }
     let at = |i: usize, s: f64| {
         if n == 1 {
@@ -233,23 +296,24 @@ pub fn best_point_on_face(
             s * (2.0 * i as f64 / (n - 1) as f64 - 1.0)
         }
     };
-    let mut buf = [(0.0, 0.0, Vector2::zeros()); MAX_GRID * MAX_GRID];
-    let mut len = 0;
     for i in 0..n {
         for j in 0..n {
             let uv = Vector2::new(at(i, span.x), at(j, span.y));
             // The tolerance lets the exact margin (box corners of the shrunk face) through.
-            if face.edge_distance(&uv) < params.edge_margin - 1e-12 {
-                continue;
-            }
-            let (b, eta, _) = braking(omega_t, &face.point_t(&uv), &face.normal_t);
-            if b > 0.0 && eta >= params.eta_min {
-                buf[len] = (b, eta, uv);
-                len += 1;
+            if face.edge_distance(&uv) >= params.edge_margin - 1e-12 {
+                f(uv);
             }
         }
     }
-    let samples = &mut buf[..len];
+}
+
+/// `(b, η, (u, v))` of a face's braking points, best first (largest `b`, ties: largest η):
+/// the first that `accept` takes, as a candidate.
+pub(crate) fn pick(
+    samples: &mut [(f64, f64, Vector2<f64>)],
+    face: &Face,
+    accept: &dyn Fn(&Vector3<f64>) -> bool,
+) -> Option<Candidate> {
     samples.sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(y.1.total_cmp(&x.1)));
     samples.iter().find_map(|&(b, eta, uv)| {
         let p_t = face.point_t(&uv);
@@ -296,13 +360,35 @@ pub fn faces_toward(face: &Face, motion: &TargetMotion, r_tip_w: &Vector3<f64>) 
     (motion.quat_w * face.normal_t).dot(&r) > 1e-9 * r.norm()
 }
 
-/// The caller's reachability test of a contact: `(point_w, outward normal_w)`, inertial frame
-/// (e.g. the arm's reach with the tip axis along `−n`, σ_min(J*) above its watchdog).
-pub type Reachable<'a> = &'a dyn Fn(&Vector3<f64>, &Vector3<f64>) -> bool;
+/// The caller's reachability test of a contact: `(point_t, outward normal_t)` in the target
+/// frame of the motion the selection is given (e.g. the arm's reach with the tip axis along
+/// `−n`). In the target frame because it is asked of a hundred points per sample while SELECT
+/// waits: the caller moves its one reference point into that frame instead of every point
+/// out of it.
+pub type Reachable<'a> = &'a dyn Reach;
+
+/// A reachability test ([`Reachable`]): any `Fn(&point_t, &normal_t) -> bool` is one; a test
+/// that can bound a whole face also says so, and the selection skips the faces it rules out.
+pub trait Reach {
+    /// Whether the point `p_t` with outward normal `n_t` (target frame) is reachable.
+    fn reaches(&self, p_t: &Vector3<f64>, n_t: &Vector3<f64>) -> bool;
+
+    /// A disc in `face`'s `(u, v)` outside which no point is reachable, or `None` (the
+    /// default: no bound). It must be conservative: the selection skips what lies outside.
+    fn face_disc(&self, _face: &Face) -> Option<Disc> {
+        None
+    }
+}
+
+impl<F: Fn(&Vector3<f64>, &Vector3<f64>) -> bool> Reach for F {
+    fn reaches(&self, p_t: &Vector3<f64>, n_t: &Vector3<f64>) -> bool {
+        self(p_t, n_t)
+    }
+}
 
 /// The best candidate over all faces turned toward `r_tip_w` (largest `b`, ties: largest η) at
 /// the given (predicted) motion, or `None` if no face has a point with `η ≥ eta_min` that
-/// `reachable(point_w, normal_w)` accepts.
+/// `reachable(point_t, normal_t)` accepts.
 pub fn select(
     faces: &[Face],
     motion: &TargetMotion,
@@ -310,26 +396,40 @@ pub fn select(
     params: &SelectParams,
     reachable: Option<Reachable<'_>>,
 ) -> Option<Candidate> {
-    faces
-        .iter()
-        .filter_map(|f| face_candidate(f, motion, r_tip_w, params, reachable))
-        .max_by(|x, y| x.b.total_cmp(&y.b).then(x.eta.total_cmp(&y.eta)))
+    best_over(
+        faces,
+        |f| f,
+        motion,
+        r_tip_w,
+        reachable,
+        |face, disc, accept| best_point_within(face, &motion.omega_t, params, disc, accept),
+    )
 }
 
-fn face_candidate(
-    face: &Face,
+/// The selection's rule over faces: the candidate of every face turned toward `r_tip_w` (its
+/// points accepted by `reachable(point_t, normal_t)`), the best (largest `b`, ties: largest η).
+pub(crate) fn best_over<T>(
+    items: &[T],
+    face_of: impl Fn(&T) -> &Face,
     motion: &TargetMotion,
     r_tip_w: &Vector3<f64>,
-    params: &SelectParams,
     reachable: Option<Reachable<'_>>,
+    mut best_on: impl FnMut(&T, Option<Disc>, &dyn Fn(&Vector3<f64>) -> bool) -> Option<Candidate>,
 ) -> Option<Candidate> {
-    if !faces_toward(face, motion, r_tip_w) {
-        return None;
-    }
-    let n_w = motion.quat_w * face.normal_t;
-    let accept =
-        |p_t: &Vector3<f64>| reachable.is_none_or(|r| r(&(motion.r_w + motion.quat_w * p_t), &n_w));
-    best_point_on_face(face, &motion.omega_t, params, &accept)
+    items
+        .iter()
+        .filter(|it| faces_toward(face_of(it), motion, r_tip_w))
+        .filter_map(|it| {
+            let face = face_of(it);
+            let disc = reachable.and_then(|r| r.face_disc(face));
+            if disc.is_some_and(|d| d.radius2 < 0.0) {
+                return None;
+            }
+            let n_t = face.normal_t;
+            let accept = |p_t: &Vector3<f64>| reachable.is_none_or(|r| r.reaches(p_t, &n_t));
+            best_on(it, disc, &accept)
+        })
+        .max_by(|x, y| x.b.total_cmp(&y.b).then(x.eta.total_cmp(&y.eta)))
 }
 
 /// Rigid-body rotation of the target (Euler's equations in the target frame), for prediction.

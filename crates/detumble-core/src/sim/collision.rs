@@ -42,6 +42,13 @@ pub fn first_overlap(
         _ => false,
     };
     let g = &target.geometry;
+    // Broad phase: a shape whose bounding sphere misses the target's cannot overlap it, so
+    // its test points are skipped (no result changes: every test point lies in that sphere).
+    let reach_t = match g {
+        Geometry::Box { half } => half.norm(),
+        Geometry::Polytope { .. } => f64::INFINITY,
+    };
+    let misses = |c_w: &Vector3<f64>, r: f64| (c_w - r_t_w).norm() > reach_t + r + 1e-9;
     let depth_at = |p: &Vector3<f64>, r: f64| detect(g, r_t_w, a_t, p, r).depth;
     for c in &chaser.collision {
         if Some(c.link.as_str()) == tip_link || push_ball(c.body, &c.shape) {
@@ -49,6 +56,16 @@ pub fn first_overlap(
         }
         let (rot, org) = (&data.rot_w[c.body], &data.origin_w[c.body]);
         let to_w = |p: &Vector3<f64>| org + rot * p;
+        let (c_w, r_s) = match &c.shape {
+            Shape::Sphere { center, radius } => (to_w(center), *radius),
+            Shape::Capsule { a, b, radius } => {
+                ((to_w(a) + to_w(b)) * 0.5, (b - a).norm() * 0.5 + radius)
+            }
+            Shape::Box { center, half, .. } => (to_w(center), half.norm()),
+        };
+        if misses(&c_w, r_s) {
+            continue;
+        }
         let mut deepest = f64::NEG_INFINITY;
         match &c.shape {
             Shape::Sphere { center, radius } => deepest = depth_at(&to_w(center), *radius),
