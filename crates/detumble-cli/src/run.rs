@@ -260,6 +260,17 @@ fn print_summary(r: &RunResult) {
             },
         ),
         (
+            "reaction wheels",
+            match s.pushes.iter().map(|p| p.wheel_dh_n_m_s).reduce(f64::max) {
+                _ if s.wheel_peak_n_m_s <= 0.0 => "-".to_string(),
+                Some(push) => format!(
+                    "peak {:.2} N m s, largest push {push:.2} N m s",
+                    s.wheel_peak_n_m_s
+                ),
+                None => format!("peak {:.2} N m s", s.wheel_peak_n_m_s),
+            },
+        ),
+        (
             "max tangential err",
             s.max_tangential_error_m
                 .map_or("-".into(), |y| format!("{:.3} mm", y * 1e3)),

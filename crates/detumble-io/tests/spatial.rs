@@ -130,3 +130,43 @@ fn a_non_principal_tumble_pushed_at_one_fixed_point_stalls_with_its_spin_left() 
     let why = s.abort_reason.as_deref().unwrap_or_default();
     assert!(why.contains("of the initial spin is left"), "{why}");
 }
+
+/// Reaction wheels sized for one push: with the thrusters unloading them between pushes, the
+/// largest push of the shipped tumble (5.2 N s at the first face) gives the base 4.8 N m s, so
+/// 6 N m s per axis holds the attitude through every push. The wheels never fill, the run
+/// finishes as without them, and the momentum balance closes with the wheels' momentum in it.
+#[test]
+fn wheels_sized_for_one_push_hold_the_attitude_through_the_tumble() {
+    let capacity = 6.0;
+    let mut wheels = toml::map::Map::new();
+    wheels.insert("max_torque_nm".into(), toml::Value::Float(2.0));
+    wheels.insert("capacity_n_m_s".into(), toml::Value::Float(capacity));
+    let sc = edited(&[(
+        "chaser.base_control.reaction_wheels",
+        toml::Value::Table(wheels),
+    )]);
+    let (s, worst_joint) = run(&sc);
+    assert_eq!(s.outcome, Outcome::Finished, "{:?}", s.abort_reason);
+    assert!(s.spin_ratio.unwrap() <= 0.01);
+    assert!(
+        worst_joint <= 0.0,
+        "a joint left its limits by {worst_joint} rad"
+    );
+    let per_push = s
+        .pushes
+        .iter()
+        .map(|p| p.wheel_dh_n_m_s)
+        .fold(0.0, f64::max);
+    assert!(
+        per_push > 1.0 && per_push < capacity,
+        "largest push gives the wheels {per_push} N m s"
+    );
+    assert!(
+        s.wheel_peak_n_m_s > per_push * 0.9 && s.wheel_peak_n_m_s < capacity,
+        "the wheels stored up to {} N m s: not unloaded between pushes",
+        s.wheel_peak_n_m_s
+    );
+    assert!(s.momentum_drift.l_rel <= 1e-9, "{:?}", s.momentum_drift);
+    assert!(s.momentum_drift.p_rel <= 1e-9, "{:?}", s.momentum_drift);
+    assert!(s.energy_balance_rel <= 1e-4, "{}", s.energy_balance_rel);
+}

@@ -2,7 +2,8 @@
 //! thrusters (bounded force and torque, external to the system) that holds the base CoM at a
 //! fixed offset from the target CoM and the base attitude inertially fixed, off during a push
 //! (the base floats, as the paper assumes); and reaction wheels (bounded torque and stored
-//! momentum, internal) that hold the attitude at all times.
+//! momentum, internal) that hold the attitude at all times, unloaded by the thrusters between
+//! pushes.
 //!
 //! Owns the references and the controller's own estimate of the wheels' stored momentum (it
 //! knows what it commanded); writes the base fields of a [`Command`].
@@ -86,9 +87,12 @@ impl BaseControl {
             let f =
                 ((offset - rel) * (w * w) + (m.target.v_t_w - c.v_b_w) * (2.0 * z * w)) * self.mass;
             cmd.base_force_w = saturate(f, th.max_force_n);
-            if self.cfg.reaction_wheels.is_none() {
-                cmd.base_torque_w = saturate(torque_left, th.max_torque_nm);
-            }
+            // With wheels the thrusters also unload them: a torque against the stored
+            // momentum, which the wheels' attitude loop counters and so takes out of them
+            // (time constant 1/ω_n). Each push then finds them nearly empty, and their
+            // capacity need only hold what one push gives the base.
+            let unload = a_b * self.wheel_h_b * (-w);
+            cmd.base_torque_w = saturate(torque_left + unload, th.max_torque_nm);
         }
     }
 

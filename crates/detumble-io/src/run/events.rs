@@ -33,6 +33,10 @@ pub struct Push {
     /// λ-weighted mean braking efficiency `η = -(L_t·τ_u)/(|L_t||τ_u|)` of the push, with
     /// `τ_u` the torque of a unit push at the contact point.
     pub mean_eta: f64,
+    /// Change of the momentum stored in the reaction wheels over the push, |Δh|, N m s (0
+    /// without wheels): what one push asks of their capacity.
+    #[serde(default)]
+    pub wheel_dh_n_m_s: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -40,6 +44,7 @@ struct Open {
     t_start: f64,
     t_last: f64,
     l_before: Vector3<f64>,
+    h_before: Vector3<f64>,
     impulse: f64,
     peak: f64,
     point_sum_t: Vector3<f64>,
@@ -56,6 +61,8 @@ pub struct PushLog {
     open: Option<Open>,
     /// The pushes closed so far.
     pub pushes: Vec<Push>,
+    /// Largest |h| the reaction wheels stored so far, N m s (0 without wheels).
+    pub wheel_peak_n_m_s: f64,
 }
 
 impl PushLog {
@@ -68,6 +75,7 @@ impl PushLog {
             t_prev: None,
             open: None,
             pushes: Vec::new(),
+            wheel_peak_n_m_s: 0.0,
         }
     }
 
@@ -84,9 +92,11 @@ impl PushLog {
         self.t_prev = Some(t);
         let c = &x.obs.contact;
         let (l_w, a) = self.l_w(x.state);
+        let h_w = x.state.acc.wheel_momentum_w;
+        self.wheel_peak_n_m_s = self.wheel_peak_n_m_s.max(h_w.norm());
         if let Some(o) = &self.open {
             if c.lambda <= 0.0 && t - o.t_last > self.gap {
-                self.close(l_w);
+                self.close(l_w, h_w);
             }
         }
         if c.lambda <= 0.0 {
@@ -96,6 +106,7 @@ impl PushLog {
             t_start: t,
             t_last: t,
             l_before: l_w,
+            h_before: h_w,
             impulse: 0.0,
             peak: 0.0,
             point_sum_t: Vector3::zeros(),
@@ -120,7 +131,7 @@ impl PushLog {
         o.eta_sum += eta * w;
     }
 
-    fn close(&mut self, l_after: Vector3<f64>) {
+    fn close(&mut self, l_after: Vector3<f64>, h_after: Vector3<f64>) {
         let Some(o) = self.open.take() else {
             return;
         };
@@ -141,13 +152,14 @@ impl PushLog {
             } else {
                 0.0
             },
+            wheel_dh_n_m_s: (h_after - o.h_before).norm(),
         });
     }
 
     /// Closes a push still open at the end of the run, at the last state's momentum.
     pub fn finish(&mut self, last: &WorldState) {
         let (l_w, _) = self.l_w(last);
-        self.close(l_w);
+        self.close(l_w, last.acc.wheel_momentum_w);
     }
 }
 

@@ -250,6 +250,10 @@ pub struct Summary {
     /// limit), with how long.
     #[serde(default)]
     pub torque_saturation: Vec<JointSaturation>,
+    /// Largest momentum the reaction wheels stored during the run, |h|, N m s (0 without
+    /// wheels); each push's share is its `wheel_dh_n_m_s`.
+    #[serde(default)]
+    pub wheel_peak_n_m_s: f64,
 }
 
 impl Summary {
@@ -442,5 +446,6 @@ pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
             .saturation
             .as_ref()
             .map_or_else(Vec::new, Saturation::saturated),
+        wheel_peak_n_m_s: mon.pushes.as_ref().map_or(0.0, |p| p.wheel_peak_n_m_s),
     }
 }
