@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Remakes the README's robustness results: runs campaigns/robustness_planar.toml and
-# campaigns/noise_planar.toml on 2 threads, copies their success maps and summaries into
+# Remakes the README's robustness results: runs campaigns/robustness_planar.toml,
+# campaigns/noise_planar.toml and campaigns/robustness_spatial.toml on 2 threads, copies their
+# success maps and summaries into
 # campaigns/results/ and prints the README's tables (scripts/campaign_table.py).
 #   bash scripts/make_robustness_results.sh
 # A sweep exits 3 when some runs are invalid (their rows are written like any other): that is
@@ -18,8 +19,9 @@ sweep() {
 }
 sweep robustness_planar
 sweep noise_planar
+sweep robustness_spatial
 mkdir -p campaigns/results
-for c in robustness_planar noise_planar; do
+for c in robustness_planar noise_planar robustness_spatial; do
     cp "$out/$c/plots/success_map.png" "campaigns/results/${c}_success_map.png"
     cp "$out/$c/summary.txt" "campaigns/results/${c}_summary.txt"
 done

@@ -309,6 +309,10 @@ pub struct PushConfig {
     pub release_s: f64,
     /// FINISHED when |ω_t| < this fraction of |ω_0|.
     pub finish_fraction: f64,
+    /// ... for this long without a break, s (0: at the first sample). With sensor noise the
+    /// first measured sample under the threshold comes early (the least of many noisy
+    /// readings of a spin just above it); a short hold makes the decision on the spin itself.
+    pub finish_hold_s: f64,
 }
 
 impl Default for PushConfig {
@@ -320,6 +324,7 @@ impl Default for PushConfig {
             ramp_s: 0.0,
             release_s: 0.5,
             finish_fraction: 0.005,
+            finish_hold_s: 0.0,
         }
     }
 }
@@ -658,6 +663,7 @@ impl ControllerConfig {
         Check::nonneg("push.ramp_s", p.ramp_s)?;
         Check::nonneg("push.release_s", p.release_s)?;
         Check::fraction("push.finish_fraction", p.finish_fraction, false)?;
+        Check::nonneg("push.finish_hold_s", p.finish_hold_s)?;
         let a = &self.approach;
         Check::nonneg("approach.standoff_m", a.standoff_m)?;
         Check::pos("approach.speed_m_s", a.speed_m_s)?;

@@ -212,7 +212,7 @@ impl HybridController {
                 }
             }
             Phase::Release => {
-                if spin <= self.sup.finish_spin() {
+                if self.sup.spin_gone(spin, t, false) {
                     return self.sup.finish(q);
                 }
                 return self.release(m, rel, lambda);

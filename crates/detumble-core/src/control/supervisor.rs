@@ -161,6 +161,9 @@ pub struct Supervisor {
     pending: Option<End>,
     /// Since when the spin has not fallen below [`PROGRESS`] of what it was then: (t, spin).
     progress: Option<(f64, f64)>,
+    /// How long the spin must stay at or below the finish spin, s, and since when it has.
+    finish_hold: f64,
+    below_since: Option<f64>,
 }
 
 /// A spin below this fraction of the reference counts as progress (see
@@ -204,7 +207,26 @@ impl Supervisor {
             abort: None,
             pending: None,
             progress: None,
+            finish_hold: 0.0,
+            below_since: None,
         }
+    }
+
+    /// The spin must stay at or below the finish spin for `hold` s before FINISHED.
+    pub fn with_finish_hold(mut self, hold: f64) -> Self {
+        self.finish_hold = hold;
+        self
+    }
+
+    /// Whether the spin counts as gone at `t`: at or below the finish spin (`strict`: below)
+    /// on every sample for the finish hold (with no hold: this sample).
+    pub(super) fn spin_gone(&mut self, spin: f64, t: f64, strict: bool) -> bool {
+        let limit = self.finish_spin();
+        if !(if strict { spin < limit } else { spin <= limit }) {
+            self.below_since = None;
+            return false;
+        }
+        t - *self.below_since.get_or_insert(t) >= self.finish_hold
     }
 
     /// Current phase.
@@ -318,7 +340,7 @@ impl Supervisor {
         if refuse && !self.touched && spin > 0.0 && spin_dot >= 0.0 {
             return self.abort(q, AbortReason::WrongSide { spin_dot });
         }
-        if spin <= self.finish_spin() {
+        if self.spin_gone(spin, t, false) {
             return self.finish(q);
         }
         if self.touched && spin_dot >= 0.0 {
@@ -365,9 +387,10 @@ impl Supervisor {
         t: f64,
         q: &DVector<f64>,
     ) -> PushEnd {
+        let gone = self.spin_gone(spin, t, self.rule == FinishRule::SpinBelow);
         let by_rule = match self.rule {
             FinishRule::SignChange => spin_dot >= 0.0,
-            FinishRule::SpinBelow => spin < self.finish_spin() || spin_dot >= 0.0,
+            FinishRule::SpinBelow => gone || spin_dot >= 0.0,
             FinishRule::Never => false,
         };
         let by_eta = self.rule != FinishRule::Never && {
@@ -382,11 +405,7 @@ impl Supervisor {
         if !(by_rule || by_eta) {
             return PushEnd::Going;
         }
-        let done = match self.rule {
-            FinishRule::SpinBelow => spin < self.finish_spin(),
-            _ => spin <= self.finish_spin(),
-        };
-        if done {
+        if gone {
             self.finish(q);
             PushEnd::Finished
         } else {
@@ -454,7 +473,7 @@ impl Supervisor {
     /// SELECT checks: FINISHED if the spin is gone, STALLED after `max_wait_s` without a
     /// point. Returns false when the controller stopped.
     pub fn select_gate(&mut self, spin: f64, t: f64, q: &DVector<f64>) -> bool {
-        if spin <= self.finish_spin() {
+        if self.spin_gone(spin, t, false) {
             return self.finish(q);
         }
         if t - self.t_phase > self.sel.max_wait_s {
@@ -578,6 +597,30 @@ mod tests {
 
     fn q() -> DVector<f64> {
         DVector::from_vec(vec![0.1, 0.2, 0.3])
+    }
+
+    /// With a finish hold, a spin that dips under the finish spin for less than the hold (a
+    /// noisy reading) does not end the job; one that stays under it does, after the hold.
+    #[test]
+    fn a_finish_hold_ignores_a_dip_and_finishes_after_the_hold() {
+        let mut s = sup(FinishRule::SpinBelow).with_finish_hold(0.2);
+        let (below, above) = (0.1 * 0.004, 0.1 * 0.006);
+        assert!(
+            s.select_gate(below, 1.0, &q()),
+            "one sample under is not enough"
+        );
+        assert!(s.select_gate(above, 1.1, &q()));
+        assert!(s.select_gate(below, 1.25, &q()));
+        assert!(
+            s.select_gate(below, 1.4, &q()),
+            "0.15 s under: still waiting"
+        );
+        assert!(!s.select_gate(below, 1.5, &q()), "0.25 s under: FINISHED");
+        assert_eq!(s.phase(), Phase::Finished);
+        // No hold (the default): the first sample under finishes.
+        let mut s = sup(FinishRule::SpinBelow);
+        assert!(!s.select_gate(below, 1.0, &q()));
+        assert_eq!(s.phase(), Phase::Finished);
     }
 
     #[test]
