@@ -260,6 +260,17 @@ fn print_summary(r: &RunResult) {
             },
         ),
         (
+            "thrusters",
+            if s.thruster_impulse_n_s > 0.0 || s.thruster_angular_impulse_n_m_s > 0.0 {
+                format!(
+                    "{:.2} N s, {:.2} N m s (total |F| and |N| dt)",
+                    s.thruster_impulse_n_s, s.thruster_angular_impulse_n_m_s
+                )
+            } else {
+                "-".to_string()
+            },
+        ),
+        (
             "reaction wheels",
             match s.pushes.iter().map(|p| p.wheel_dh_n_m_s).reduce(f64::max) {
                 _ if s.wheel_peak_n_m_s <= 0.0 => "-".to_string(),

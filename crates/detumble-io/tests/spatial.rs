@@ -19,6 +19,12 @@ fn path() -> PathBuf {
 /// Runs `sc` under its own controller; also returns the worst joint-limit excess seen at any
 /// step (rad; ≤ 0 when every joint stayed inside its limits).
 fn run(sc: &Scenario) -> (Summary, f64) {
+    let (s, worst, _) = run_net(sc);
+    (s, worst)
+}
+
+/// [`run`], and the thrusters' net linear impulse `|∫F_0 dt|` as the plant integrated it, N s.
+fn run_net(sc: &Scenario) -> (Summary, f64, f64) {
     let built = sc.build_controller(ControllerKind::Hybrid).unwrap();
     let limits: Vec<(f64, f64)> = sc
         .model
@@ -27,11 +33,12 @@ fn run(sc: &Scenario) -> (Summary, f64) {
         .iter()
         .map(|j| (j.limits.lower, j.limits.upper))
         .collect();
-    let mut worst = f64::NEG_INFINITY;
+    let (mut worst, mut net) = (f64::NEG_INFINITY, 0.0);
     let mut check = |x: &Sample<'_>| {
         for (q, (lo, hi)) in x.state.chaser.q.iter().zip(&limits) {
             worst = worst.max(lo - q).max(q - hi);
         }
+        net = x.state.acc.ext_impulse_w.norm();
         ControlFlow::Continue(())
     };
     let (summary, _) = run_detached(
@@ -41,7 +48,7 @@ fn run(sc: &Scenario) -> (Summary, f64) {
         &mut [&mut check],
     )
     .unwrap();
-    (summary, worst)
+    (summary, worst, net)
 }
 
 fn edited(edits: &[(&str, toml::Value)]) -> Scenario {
@@ -72,7 +79,7 @@ fn fixed_point(point: [f64; 3]) -> Vec<(&'static str, toml::Value)> {
 fn spatial_tumble_finishes_below_one_percent_within_every_bound() {
     let sc = load_scenario(&path()).unwrap();
     let f_max = sc.controller.push.f_max_n;
-    let (s, worst_joint) = run(&sc);
+    let (s, worst_joint, net_thrust) = run_net(&sc);
     assert_eq!(s.outcome, Outcome::Finished, "{:?}", s.abort_reason);
     assert!(s.abort_reason.is_none(), "{:?}", s.abort_reason);
     let ratio = s.spin_ratio.unwrap();
@@ -105,6 +112,14 @@ fn spatial_tumble_finishes_below_one_percent_within_every_bound() {
         worst_joint <= 0.0,
         "a joint left its limits by {worst_joint} rad"
     );
+    // The thrusters' spend (from the commands) bounds their net impulse (from the plant).
+    assert!(
+        s.thruster_impulse_n_s > 1.0 && net_thrust > 0.0,
+        "thrusters {} N s",
+        s.thruster_impulse_n_s
+    );
+    assert!(net_thrust <= s.thruster_impulse_n_s * (1.0 + 1e-9));
+    assert!(s.thruster_angular_impulse_n_m_s > 0.0);
 }
 
 #[test]

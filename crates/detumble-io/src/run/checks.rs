@@ -6,7 +6,7 @@
 //! Computed from the simulated state (not from the controller's own estimates), with the
 //! scenario's task frame when it has one, so every controller is measured the same way.
 
-use super::events::{PushLog, Saturation};
+use super::events::{PushLog, Saturation, ThrusterUse};
 use detumble_core::control::task::{Bodies, TaskFrame};
 use detumble_core::control::{End, Phase, TargetMeasurement};
 use detumble_core::sim::{Observation, Observer, Residuals, Sample, Scales, WorldState};
@@ -71,6 +71,8 @@ pub struct Monitor {
     pub pushes: Option<PushLog>,
     /// Torque saturation, if asked for.
     pub saturation: Option<Saturation>,
+    /// What the base thrusters spent.
+    pub thrusters: ThrusterUse,
 }
 
 fn fmax(a: Option<f64>, b: f64) -> Option<f64> {
@@ -135,6 +137,7 @@ impl Monitor {
             telemetry: vec![(f64::NAN, f64::NAN, f64::NAN); telemetry.len()],
             pushes: None,
             saturation: None,
+            thrusters: ThrusterUse::default(),
         }
     }
 
@@ -233,6 +236,7 @@ impl Monitor {
         if let Some(sat) = &mut self.saturation {
             sat.record(x);
         }
+        self.thrusters.record(x);
         let r = Residuals::of(&self.o0, o, &s.acc);
         let m = &mut self.residuals;
         m.dp = m.dp.max(r.dp);

@@ -239,6 +239,35 @@ impl Saturation {
     }
 }
 
+/// What the base thrusters spent over a run: `∫|F_0| dt` and `∫|N_0| dt` of the commanded
+/// (zero-order-held) force and torque, the propellant's measure (Δv = impulse / mass). Their
+/// net effect, `∫F_0 dt` and its moment, is in the momentum balance.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ThrusterUse {
+    t_prev: Option<f64>,
+    /// `∫|F_0| dt`, N s.
+    pub impulse_n_s: f64,
+    /// `∫|N_0| dt`, N m s.
+    pub angular_impulse_n_m_s: f64,
+}
+
+impl ThrusterUse {
+    /// Records one step (the command held over the step that led to it).
+    pub fn record(&mut self, x: &Sample<'_>) {
+        let t = x.state.t;
+        let dt = self.t_prev.map_or(0.0, |p| t - p);
+        self.t_prev = Some(t);
+        let (f, n) = (
+            x.command.base_force_w.norm(),
+            x.command.base_torque_w.norm(),
+        );
+        if f.is_finite() && n.is_finite() {
+            self.impulse_n_s += f * dt;
+            self.angular_impulse_n_m_s += n * dt;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -254,6 +254,12 @@ pub struct Summary {
     /// wheels); each push's share is its `wheel_dh_n_m_s`.
     #[serde(default)]
     pub wheel_peak_n_m_s: f64,
+    /// What the base thrusters spent: `∫|F_0| dt`, N s (Δv = this over the chaser's mass).
+    #[serde(default)]
+    pub thruster_impulse_n_s: f64,
+    /// `∫|N_0| dt` of the thrusters' torque, N m s.
+    #[serde(default)]
+    pub thruster_angular_impulse_n_m_s: f64,
 }
 
 impl Summary {
@@ -447,5 +453,7 @@ pub fn build(f: &RunFacts<'_>, mon: &Monitor) -> Summary {
             .as_ref()
             .map_or_else(Vec::new, Saturation::saturated),
         wheel_peak_n_m_s: mon.pushes.as_ref().map_or(0.0, |p| p.wheel_peak_n_m_s),
+        thruster_impulse_n_s: mon.thrusters.impulse_n_s,
+        thruster_angular_impulse_n_m_s: mon.thrusters.angular_impulse_n_m_s,
     }
 }
