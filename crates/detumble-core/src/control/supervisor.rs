@@ -496,11 +496,18 @@ impl Supervisor {
             return true;
         }
         if t - t0 > self.sel.max_wait_s {
-            let why = format!(
+            let mut why = format!(
                 "the spin fell by less than {:.0} % in {} s",
                 (1.0 - PROGRESS) * 100.0,
                 self.sel.max_wait_s
             );
+            // Most often SELECT has been waiting all along: say for what.
+            if self.phase == Phase::Select {
+                why += &format!(
+                    " (waiting since {:.1} s for a reachable point with eta >= {})",
+                    self.t_phase, self.sel.eta_min
+                );
+            }
             return self.stall(q, spin, &why);
         }
         true
