@@ -3,12 +3,12 @@
 //!
 //! nalgebra's `symmetric_eigenvalues` (Householder tridiagonalisation + implicit QR) was the
 //! largest single cost of a spatial control sample: the resolver needs σ_min once per sample and
-//! the null-space gradient 14 more times every 20 samples. The matrix changes little from one
+//! the null-space gradient two more times per joint every `NullSpace::EVERY` samples. The matrix changes little from one
 //! call to the next, so Rayleigh-quotient iteration from the previous eigenvector converges in
 //! one solve; the result is then *certified*: a Cholesky factorisation of `G − s I` with
 //! `s = λ̃ − r − 1e-13 tr G` (λ̃ the Rayleigh quotient, r its residual) succeeds only if no
 //! eigenvalue lies below `s`, while some eigenvalue lies within `r` of λ̃. So the value returned
-//! is the smallest eigenvalue to within `r + 1e-13 tr G`, r at most `1e-10 λ̃` (the error of the
+//! is the smallest eigenvalue to within `r + 1e-13 tr G`, with `r ≤ 1e-10 λ̃ + 1e-13 tr G` (the error of the
 //! quotient itself is of order r² over the gap to the next eigenvalue), or, from a cold start,
 //! when the iteration did not get there in [`MAX_STEPS`] or when it found another eigenvalue,
 //! nalgebra's decomposition, whose vector then starts the next call. No crate offers a
@@ -73,7 +73,9 @@ impl MinEigen {
             let r = (gv - v * lambda).norm();
             if r <= TOL * lambda.abs() + MARGIN * scale {
                 let s = lambda - r - MARGIN * scale;
-                if s > 0.0 && (g - Matrix6::identity() * s).cholesky().is_none() {
+                // For s <= 0 too: that also proves the matrix has no eigenvalue below s,
+                // which a caller's indefinite input would otherwise slip past.
+                if (g - Matrix6::identity() * s).cholesky().is_none() {
                     return None;
                 }
                 self.v = v;

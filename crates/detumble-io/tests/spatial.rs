@@ -23,7 +23,8 @@ fn run(sc: &Scenario) -> (Summary, f64) {
     (s, worst)
 }
 
-/// [`run`], and the thrusters' net linear impulse `|∫F_0 dt|` as the plant integrated it, N s.
+/// [`run`], and the thrusters' spend `∫|F_0| dt` counted here from each step's held command
+/// (N s), to hold the summary's against.
 fn run_net(sc: &Scenario) -> (Summary, f64, f64) {
     let built = sc.build_controller(ControllerKind::Hybrid).unwrap();
     let limits: Vec<(f64, f64)> = sc
@@ -33,12 +34,17 @@ fn run_net(sc: &Scenario) -> (Summary, f64, f64) {
         .iter()
         .map(|j| (j.limits.lower, j.limits.upper))
         .collect();
-    let (mut worst, mut net) = (f64::NEG_INFINITY, 0.0);
+    let (mut worst, mut spend) = (f64::NEG_INFINITY, 0.0);
+    let mut last: Option<(f64, f64)> = None;
     let mut check = |x: &Sample<'_>| {
         for (q, (lo, hi)) in x.state.chaser.q.iter().zip(&limits) {
             worst = worst.max(lo - q).max(q - hi);
         }
-        net = x.state.acc.ext_impulse_w.norm();
+        // The command of a sample is held over the step that follows it.
+        if let Some((t0, f0)) = last {
+            spend += f0 * (x.state.t - t0);
+        }
+        last = Some((x.state.t, x.command.base_force_w.norm()));
         ControlFlow::Continue(())
     };
     let (summary, _) = run_detached(
@@ -48,7 +54,7 @@ fn run_net(sc: &Scenario) -> (Summary, f64, f64) {
         &mut [&mut check],
     )
     .unwrap();
-    (summary, worst, net)
+    (summary, worst, spend)
 }
 
 fn edited(edits: &[(&str, toml::Value)]) -> Scenario {
@@ -79,7 +85,7 @@ fn fixed_point(point: [f64; 3]) -> Vec<(&'static str, toml::Value)> {
 fn spatial_tumble_finishes_below_one_percent_within_every_bound() {
     let sc = load_scenario(&path()).unwrap();
     let f_max = sc.controller.push.f_max_n;
-    let (s, worst_joint, net_thrust) = run_net(&sc);
+    let (s, worst_joint, spend) = run_net(&sc);
     assert_eq!(s.outcome, Outcome::Finished, "{:?}", s.abort_reason);
     assert!(s.abort_reason.is_none(), "{:?}", s.abort_reason);
     let ratio = s.spin_ratio.unwrap();
@@ -112,13 +118,17 @@ fn spatial_tumble_finishes_below_one_percent_within_every_bound() {
         worst_joint <= 0.0,
         "a joint left its limits by {worst_joint} rad"
     );
-    // The thrusters' spend (from the commands) bounds their net impulse (from the plant).
+    // The thrusters' spend: what the summary says is what the held commands add up to.
     assert!(
-        s.thruster_impulse_n_s > 1.0 && net_thrust > 0.0,
-        "thrusters {} N s",
+        s.thruster_impulse_n_s > 1.0,
+        "{} N s",
         s.thruster_impulse_n_s
     );
-    assert!(net_thrust <= s.thruster_impulse_n_s * (1.0 + 1e-9));
+    assert!(
+        (s.thruster_impulse_n_s - spend).abs() <= 1e-9 * spend,
+        "summary {} N s, counted {spend} N s",
+        s.thruster_impulse_n_s
+    );
     assert!(s.thruster_angular_impulse_n_m_s > 0.0);
 }
 

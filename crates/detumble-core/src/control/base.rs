@@ -87,11 +87,15 @@ impl BaseControl {
             let f =
                 ((offset - rel) * (w * w) + (m.target.v_t_w - c.v_b_w) * (2.0 * z * w)) * self.mass;
             cmd.base_force_w = saturate(f, th.max_force_n);
-            // With wheels the thrusters also unload them: a torque against the stored
-            // momentum, which the wheels' attitude loop counters and so takes out of them
-            // (time constant 1/ω_n). Each push then finds them nearly empty, and their
-            // capacity need only hold what one push gives the base.
-            let unload = a_b * self.wheel_h_b * (-w);
+            // With wheels the thrusters also give the torque the wheels could not (saturated
+            // or full) and unload them: a torque against the stored momentum, which the
+            // wheels' attitude loop counters and so takes out of them. Each push then finds
+            // them nearly empty, and their capacity need only hold what one push gives the
+            // base. The gain ω_n min(ζ, 1): with the attitude PD the loop's characteristic
+            // polynomial is s³ + 2ζω s² + ω²(1 + 2ζk) s + kω³ (k the gain over ω_n), stable for
+            // every ζ > 0 with k = min(ζ, 1) (with k = 1 only for ζ > 0.31); at ζ = 1 the
+            // stored momentum falls to 2 % in about 4 s.
+            let unload = a_b * self.wheel_h_b * (-w * z.min(1.0));
             cmd.base_torque_w = saturate(torque_left + unload, th.max_torque_nm);
         }
     }

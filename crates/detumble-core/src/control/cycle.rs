@@ -284,16 +284,12 @@ impl HybridController {
         };
         let planar = self.p.planar();
         let (p_t, n_t, tau_u_t) = if self.auto {
-            // The shoulder in the target frame at the predicted attitude (the points are
-            // tested there).
-            let p1_t = future
-                .quat_w
-                .inverse_transform_vector(&(self.res.data.origin_w[1] - future.r_w));
-            let reachable = Comfort {
-                p1: p1_t,
-                back: a.standoff_m + self.p.tip_radius,
-                reach: REACH_SHARE * self.reach_max,
-            };
+            let reachable = Comfort::at(
+                &future,
+                &self.res.data.origin_w[1],
+                a.standoff_m + self.p.tip_radius,
+                REACH_SHARE * self.reach_max,
+            );
             // Scored against the angular momentum, not the rate (see `momentum_efficiency`):
             // `select` ranks by `-v·τ_u` for the `omega_t` it is given.
             let by_momentum = TargetMotion {

@@ -195,7 +195,7 @@ impl HybridController {
             p.approach.sync_s,
             reach_max,
         )
-        .with_finish_hold(p.push.finish_hold_s);
+        .with_finish_hold(p.push.finish_hold_s, p.dt);
         let auto = p.task.contact == ContactChoice::Auto;
         let axis = Vector3::from(p.task.approach_axis_e);
         // Chosen points start from the frame at the tip (set at the first sample).

@@ -59,15 +59,12 @@ pub fn first_contact(
     let mut d = ChaserData::new(&world.chaser);
     kinematics::forward_kinematics(&world.chaser, &mut d, &initial.chaser);
     let motion = TargetMotion::from_state(&initial.target);
-    // The shoulder in the target frame, where the selection tests points.
-    let p1_t = motion
-        .quat_w
-        .inverse_transform_vector(&(d.origin_w[1] - motion.r_w));
-    let reachable = super::cycle::Comfort {
-        p1: p1_t,
-        back: cfg.approach.standoff_m + world.tip_radius,
-        reach: super::cycle::REACH_SHARE * reach_max,
-    };
+    let reachable = super::cycle::Comfort::at(
+        &motion,
+        &d.origin_w[1],
+        cfg.approach.standoff_m + world.tip_radius,
+        super::cycle::REACH_SHARE * reach_max,
+    );
     let params = SelectParams {
         eta_min: cfg.select.eta_min,
         edge_margin: cfg.select.edge_margin_m.max(world.tip_radius),

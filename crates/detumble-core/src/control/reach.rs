@@ -6,7 +6,7 @@
 //! Owns the geometry of the test only; the selection's ranking is [`super::select`]'s and the
 //! reach itself (`reach_max`) is measured by the controller.
 
-use super::select::{Disc, Face, Reach};
+use super::select::{Disc, Face, Reach, TargetMotion};
 use nalgebra::{Vector2, Vector3};
 
 /// Share of the arm's reach a chosen point (and its standoff) may use.
@@ -28,6 +28,18 @@ pub struct Comfort {
     pub back: f64,
     /// Reach from the first joint, m.
     pub reach: f64,
+}
+
+impl Comfort {
+    /// The test for a shoulder at `p1_w` (inertial) against the target as `motion` has it:
+    /// the shoulder moved into the target frame, where the selection tests points.
+    pub fn at(motion: &TargetMotion, p1_w: &Vector3<f64>, back: f64, reach: f64) -> Self {
+        Self {
+            p1: motion.quat_w.inverse_transform_vector(&(p1_w - motion.r_w)),
+            back,
+            reach,
+        }
+    }
 }
 
 impl Reach for Comfort {
@@ -76,8 +88,8 @@ mod tests {
 
     proptest! {
         /// The disc is conservative: every lattice point the exact test takes lies inside it,
-        /// on a box and on a cut box, for shoulders all around; and the disc is not vacuous:
-        /// a shoulder far away rules whole faces out.
+        /// on a box and on a cut box, for shoulders all around (that it rules points out is
+        /// the unit test below's).
         #[test]
         fn the_face_disc_never_skips_a_reachable_point(
             p1 in prop::array::uniform3(-2.0f64..2.0),

@@ -164,6 +164,10 @@ pub struct Supervisor {
     /// How long the spin must stay at or below the finish spin, s, and since when it has.
     finish_hold: f64,
     below_since: Option<f64>,
+    /// The last sample a finish check saw, s, and the sampling period (a gap restarts the
+    /// hold).
+    below_seen: f64,
+    period: f64,
 }
 
 /// A spin below this fraction of the reference counts as progress (see
@@ -209,12 +213,16 @@ impl Supervisor {
             progress: None,
             finish_hold: 0.0,
             below_since: None,
+            below_seen: f64::NEG_INFINITY,
+            period: 0.0,
         }
     }
 
-    /// The spin must stay at or below the finish spin for `hold` s before FINISHED.
-    pub fn with_finish_hold(mut self, hold: f64) -> Self {
+    /// The spin must stay at or below the finish spin for `hold` s before FINISHED, on
+    /// every sample of period `period` s.
+    pub fn with_finish_hold(mut self, hold: f64, period: f64) -> Self {
         self.finish_hold = hold;
+        self.period = period;
         self
     }
 
@@ -222,6 +230,12 @@ impl Supervisor {
     /// on every sample for the finish hold (with no hold: this sample).
     pub(super) fn spin_gone(&mut self, spin: f64, t: f64, strict: bool) -> bool {
         let limit = self.finish_spin();
+        // A sample no check saw (a phase without one) breaks the hold: it must be unbroken.
+        let gap = t - self.below_seen > 1.5 * self.period;
+        self.below_seen = t;
+        if gap {
+            self.below_since = None;
+        }
         if !(if strict { spin < limit } else { spin <= limit }) {
             self.below_since = None;
             return false;
@@ -610,7 +624,7 @@ mod tests {
     /// noisy reading) does not end the job; one that stays under it does, after the hold.
     #[test]
     fn a_finish_hold_ignores_a_dip_and_finishes_after_the_hold() {
-        let mut s = sup(FinishRule::SpinBelow).with_finish_hold(0.2);
+        let mut s = sup(FinishRule::SpinBelow).with_finish_hold(0.2, 0.2);
         let (below, above) = (0.1 * 0.004, 0.1 * 0.006);
         assert!(
             s.select_gate(below, 1.0, &q()),
@@ -624,6 +638,25 @@ mod tests {
         );
         assert!(!s.select_gate(below, 1.5, &q()), "0.25 s under: FINISHED");
         assert_eq!(s.phase(), Phase::Finished);
+        // A sample no check saw breaks the hold too.
+        let mut s = sup(FinishRule::SpinBelow).with_finish_hold(0.2, 0.05);
+        let at = |k: u32| f64::from(k) * 0.05;
+        for k in 20..23 {
+            assert!(
+                s.select_gate(below, at(k), &q()),
+                "under for {} s",
+                at(k - 20)
+            );
+        }
+        // Samples 23 and 24 unseen, then under again: 0.2 s from sample 25 on.
+        for k in 25..29 {
+            assert!(
+                s.select_gate(below, at(k), &q()),
+                "a gap: the hold starts again"
+            );
+        }
+        let done = !s.select_gate(below, at(29), &q()) || !s.select_gate(below, at(30), &q());
+        assert!(done, "0.2-0.25 s under after the gap: FINISHED");
         // No hold (the default): the first sample under finishes.
         let mut s = sup(FinishRule::SpinBelow);
         assert!(!s.select_gate(below, 1.0, &q()));

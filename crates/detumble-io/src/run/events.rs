@@ -33,8 +33,8 @@ pub struct Push {
     /// λ-weighted mean braking efficiency `η = -(L_t·τ_u)/(|L_t||τ_u|)` of the push, with
     /// `τ_u` the torque of a unit push at the contact point.
     pub mean_eta: f64,
-    /// Change of the momentum stored in the reaction wheels over the push, |Δh|, N m s (0
-    /// without wheels): what one push asks of their capacity.
+    /// Largest change of the momentum stored in the reaction wheels since the push began,
+    /// |Δh| up to its close, N m s (0 without wheels): what one push asks of their capacity.
     #[serde(default)]
     pub wheel_dh_n_m_s: f64,
 }
@@ -45,6 +45,9 @@ struct Open {
     t_last: f64,
     l_before: Vector3<f64>,
     h_before: Vector3<f64>,
+    /// Largest |h − h_before| so far (the release already unloads the wheels, so the end
+    /// value would under-report the push).
+    wheel_dh: f64,
     impulse: f64,
     peak: f64,
     point_sum_t: Vector3<f64>,
@@ -61,7 +64,8 @@ pub struct PushLog {
     open: Option<Open>,
     /// The pushes closed so far.
     pub pushes: Vec<Push>,
-    /// Largest |h| the reaction wheels stored so far, N m s (0 without wheels).
+    /// Largest momentum any one reaction wheel (base axis) stored so far, N m s (0 without
+    /// wheels), to compare with their per-axis capacity.
     pub wheel_peak_n_m_s: f64,
 }
 
@@ -93,7 +97,12 @@ impl PushLog {
         let c = &x.obs.contact;
         let (l_w, a) = self.l_w(x.state);
         let h_w = x.state.acc.wheel_momentum_w;
-        self.wheel_peak_n_m_s = self.wheel_peak_n_m_s.max(h_w.norm());
+        // Per wheel (base axis), as their capacity is given.
+        let h_b = x.state.chaser.quat_b_w.inverse_transform_vector(&h_w);
+        self.wheel_peak_n_m_s = self.wheel_peak_n_m_s.max(h_b.amax());
+        if let Some(o) = &mut self.open {
+            o.wheel_dh = o.wheel_dh.max((h_w - o.h_before).norm());
+        }
         if let Some(o) = &self.open {
             if c.lambda <= 0.0 && t - o.t_last > self.gap {
                 self.close(l_w, h_w);
@@ -107,6 +116,7 @@ impl PushLog {
             t_last: t,
             l_before: l_w,
             h_before: h_w,
+            wheel_dh: 0.0,
             impulse: 0.0,
             peak: 0.0,
             point_sum_t: Vector3::zeros(),
@@ -152,7 +162,7 @@ impl PushLog {
             } else {
                 0.0
             },
-            wheel_dh_n_m_s: (h_after - o.h_before).norm(),
+            wheel_dh_n_m_s: o.wheel_dh.max((h_after - o.h_before).norm()),
         });
     }
 
@@ -189,6 +199,9 @@ pub struct JointSaturation {
 #[derive(Debug, Clone)]
 pub struct Saturation {
     t_prev: Option<f64>,
+    /// Whether each joint's command at the previous sample exceeded its effort (a command
+    /// is held over the step that follows its sample).
+    over_prev: Vec<bool>,
     /// Per joint.
     pub joints: Vec<JointSaturation>,
 }
@@ -198,6 +211,7 @@ impl Saturation {
     pub fn new(chaser: &ChaserModel) -> Self {
         Self {
             t_prev: None,
+            over_prev: vec![false; chaser.joints.len()],
             joints: chaser
                 .joints
                 .iter()
@@ -217,13 +231,22 @@ impl Saturation {
         let t = x.state.t;
         let dt = self.t_prev.map_or(0.0, |p| t - p);
         self.t_prev = Some(t);
-        for (j, tau) in self.joints.iter_mut().zip(x.command.tau.iter()) {
+        for ((j, tau), over) in self
+            .joints
+            .iter_mut()
+            .zip(x.command.tau.iter())
+            .zip(self.over_prev.iter_mut())
+        {
+            // The step just ended was driven by the previous sample's command.
+            if *over {
+                j.saturated_s += dt;
+            }
             let a = tau.abs();
             if a.is_finite() {
                 j.max_commanded_nm = j.max_commanded_nm.max(a);
             }
-            if a > j.effort_nm {
-                j.saturated_s += dt;
+            *over = a > j.effort_nm;
+            if *over {
                 j.first_s.get_or_insert(t);
             }
         }
@@ -245,6 +268,8 @@ impl Saturation {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ThrusterUse {
     t_prev: Option<f64>,
+    /// |F_0| and |N_0| of the previous sample's command, held over the step since.
+    held: (f64, f64),
     /// `∫|F_0| dt`, N s.
     pub impulse_n_s: f64,
     /// `∫|N_0| dt`, N m s.
@@ -252,19 +277,23 @@ pub struct ThrusterUse {
 }
 
 impl ThrusterUse {
-    /// Records one step (the command held over the step that led to it).
+    /// Records one step: the step just ended at the previous sample's command, then this
+    /// sample's command for the step it starts.
     pub fn record(&mut self, x: &Sample<'_>) {
         let t = x.state.t;
         let dt = self.t_prev.map_or(0.0, |p| t - p);
         self.t_prev = Some(t);
+        self.impulse_n_s += self.held.0 * dt;
+        self.angular_impulse_n_m_s += self.held.1 * dt;
         let (f, n) = (
             x.command.base_force_w.norm(),
             x.command.base_torque_w.norm(),
         );
-        if f.is_finite() && n.is_finite() {
-            self.impulse_n_s += f * dt;
-            self.angular_impulse_n_m_s += n * dt;
-        }
+        self.held = if f.is_finite() && n.is_finite() {
+            (f, n)
+        } else {
+            (0.0, 0.0)
+        };
     }
 }
 

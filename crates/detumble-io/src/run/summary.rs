@@ -250,8 +250,9 @@ pub struct Summary {
     /// limit), with how long.
     #[serde(default)]
     pub torque_saturation: Vec<JointSaturation>,
-    /// Largest momentum the reaction wheels stored during the run, |h|, N m s (0 without
-    /// wheels); each push's share is its `wheel_dh_n_m_s`.
+    /// Largest momentum any one reaction wheel (base axis) stored during the run, N m s (0
+    /// without wheels; compare with `capacity_n_m_s`); each push's share is its
+    /// `wheel_dh_n_m_s`.
     #[serde(default)]
     pub wheel_peak_n_m_s: f64,
     /// What the base thrusters spent: `∫|F_0| dt`, N s (Δv = this over the chaser's mass).
