@@ -75,9 +75,7 @@ impl MinEigen {
                 let s = lambda - r - MARGIN * scale;
                 // For s <= 0 too: that also proves the matrix has no eigenvalue below s,
                 // which a caller's indefinite input would otherwise slip past.
-                if (g - Matrix6::identity() * s).cholesky().is_none() {
-                    return None;
-                }
+                (g - Matrix6::identity() * s).cholesky()?;
                 self.v = v;
                 return Some(lambda);
             }
@@ -186,6 +184,15 @@ mod tests {
             (me.of(&g) - 0.2).abs() < 1e-14,
             "a bad input leaves no bad warm start"
         );
+    }
+
+    /// An indefinite matrix with the warm vector on an eigenvector of a larger eigenvalue
+    /// (0, with a negative shift below it): the certificate still refuses it.
+    #[test]
+    fn an_indefinite_input_is_not_certified_from_a_wrong_vector() {
+        let g = Matrix6::from_diagonal(&Vector6::new(-1.0, 0.0, 1.0, 2.0, 3.0, 4.0));
+        let mut me = MinEigen { v: Vector6::y() };
+        assert!((me.of(&g) + 1.0).abs() < 1e-12);
     }
 
     #[test]
