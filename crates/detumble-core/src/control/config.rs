@@ -312,6 +312,8 @@ pub struct PushConfig {
     /// ... for this long without a break, s (0: at the first sample). With sensor noise the
     /// first measured sample under the threshold comes early (the least of many noisy
     /// readings of a spin just above it); a short hold makes the decision on the spin itself.
+    /// A push goes on through the hold: right for the spatial cycle, whose pushes end on
+    /// efficiency, not for a planar push, which can brake past zero meanwhile.
     pub finish_hold_s: f64,
 }
 
