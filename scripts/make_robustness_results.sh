@@ -14,7 +14,7 @@ cargo build --release -p detumble-cli
 bin=target/release/detumble
 sweep() {
     local status=0
-    "$bin" sweep "campaigns/$1.toml" --out "$out/$1" --jobs 2 || status=$?
+    "$bin" sweep "${2:-campaigns/$1.toml}" --out "$out/$1" --jobs 2 || status=$?
     if [ "$status" != 0 ] && [ "$status" != 3 ]; then exit "$status"; fi
 }
 sweep robustness_planar
@@ -36,3 +36,19 @@ echo; echo "noise: pose noise x force noise, encoders exact:"
 python3 "$table" "$n" uncertainty.state_noise.position_m uncertainty.force_noise_n uncertainty.joint_noise.angle_rad=0.0
 echo; echo "noise: encoder noise x force noise (all pose noise levels):"
 python3 "$table" "$n" uncertainty.joint_noise.angle_rad uncertainty.force_noise_n
+# The finish hold in planar runs (README, 3D section, *Robustness*): robustness_planar with
+# controller.push.finish_hold_s = 0.2 s, hybrid runs up to 6 ms of delay.
+hold=$out/robustness_planar_hold.toml
+sed -e "s#^scenario = \"\.\./#scenario = \"$PWD/#" campaigns/robustness_planar.toml > "$hold"
+echo '"controller.push.finish_hold_s" = { grid = [0.2] }' >> "$hold"
+sweep robustness_planar_hold "$hold"
+echo; echo "planar hybrid runs up to 6 ms of delay, without and with a 0.2 s finish hold:"
+python3 - "$r" "$out/robustness_planar_hold/results.csv" <<'PY'
+import csv, sys
+for name, path in zip(["no hold", "0.2 s hold"], sys.argv[1:]):
+    rows = [r for r in csv.DictReader(open(path))
+            if r["controller.kind"] == "hybrid" and float(r["uncertainty.delay_s"]) <= 0.006]
+    over = sum(r["outcome"] == "finished" and float(r["spin_ratio"]) > 0.01 for r in rows)
+    aborted = sum(r["outcome"] == "aborted" for r in rows)
+    print(f"{name}: {len(rows)} runs, finished above 1 %: {over}, aborted: {aborted}")
+PY

@@ -50,7 +50,7 @@ fn leaf(path: &str) -> &str {
 /// the error quotes as the unknown field.
 fn edit_error(e: LoadError, path: &Path, edits: &[(String, toml::Value)]) -> PyErr {
     if let LoadError::Syntax { location, reason } = &e {
-        let file_loads = !edits.is_empty() && load_scenario_with(path, &[]).is_ok();
+        let file_loads = !edits.is_empty() && detumble_io::scenario::load_scenario(path).is_ok();
         if let Some(i) = (1..=edits.len())
             .filter(|_| file_loads)
             .find(|&i| load_scenario_with(path, &edits[..i]).is_err())

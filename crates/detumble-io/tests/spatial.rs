@@ -58,11 +58,7 @@ fn run_net(sc: &Scenario) -> (Summary, f64, f64) {
 }
 
 fn edited(edits: &[(&str, toml::Value)]) -> Scenario {
-    let edits: Vec<(String, toml::Value)> = edits
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.clone()))
-        .collect();
-    load_scenario_with(&path(), &edits).unwrap()
+    load_scenario_with(&path(), edits).unwrap()
 }
 
 fn vec3(v: [f64; 3]) -> toml::Value {

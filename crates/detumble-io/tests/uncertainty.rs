@@ -12,11 +12,17 @@ fn path() -> PathBuf {
 }
 
 fn with(edits: &[(&str, toml::Value)]) -> Scenario {
-    let e: Vec<(String, toml::Value)> = edits
+    load_scenario_with(&path(), edits).unwrap()
+}
+
+/// Each joint's effort limit as the plant applies it, N m.
+fn efforts(sc: &Scenario) -> Vec<f64> {
+    sc.model
+        .chaser
+        .joints
         .iter()
-        .map(|(k, v)| (k.to_string(), v.clone()))
-        .collect();
-    load_scenario_with(&path(), &e).unwrap()
+        .map(|j| j.limits.effort)
+        .collect()
 }
 
 /// The summary of a hybrid run without files, its wall time zeroed (the one thing that varies).
@@ -126,7 +132,7 @@ fn noise_is_reproducible_from_its_seed() {
 #[test]
 fn bad_values_are_refused_naming_the_key() {
     let err = |k: &str, v: toml::Value| {
-        load_scenario_with(&path(), &[(k.to_string(), v)])
+        load_scenario_with(&path(), &[(k, v)])
             .unwrap_err()
             .to_string()
     };
@@ -152,22 +158,9 @@ fn bad_values_are_refused_naming_the_key() {
 #[test]
 fn torque_limit_nm_is_the_plants_saturation() {
     let plain = load_scenario(&path()).unwrap();
-    let efforts: Vec<f64> = plain
-        .model
-        .chaser
-        .joints
-        .iter()
-        .map(|j| j.limits.effort)
-        .collect();
     let high = with(&[("chaser.torque_limit_nm", 1e6.into())]);
-    let e: Vec<f64> = high
-        .model
-        .chaser
-        .joints
-        .iter()
-        .map(|j| j.limits.effort)
-        .collect();
-    assert_eq!(e, efforts);
+    let urdf = efforts(&plain);
+    assert_eq!(efforts(&high), urdf);
     assert_eq!(run(&high), run(&plain));
     // The commanded peak of the plain run.
     let built = plain.build_controller(ControllerKind::Hybrid).unwrap();
@@ -184,16 +177,14 @@ fn torque_limit_nm_is_the_plants_saturation() {
     )
     .unwrap();
     assert!(
-        peak > 0.0 && efforts.iter().all(|e| peak < *e),
-        "{peak} {efforts:?}"
+        peak > 0.0 && urdf.iter().all(|e| peak < *e),
+        "{peak} {urdf:?}"
     );
     let low = with(&[("chaser.torque_limit_nm", (0.5 * peak).into())]);
     assert!(
-        low.model
-            .chaser
-            .joints
+        efforts(&low)
             .iter()
-            .all(|j| j.limits.effort.to_bits() == (0.5 * peak).to_bits())
+            .all(|e| e.to_bits() == (0.5 * peak).to_bits())
     );
     assert_ne!(run(&low), run(&plain));
 }

@@ -236,9 +236,9 @@ pub fn load_scenario_str(
 
 /// Loads `path` with edits applied first: `(dotted key path, value)` pairs as a campaign or
 /// `Scenario.with_` gives them (`target.initial.omega_deg_s[2]`). Errors name the key.
-pub fn load_scenario_with(
+pub fn load_scenario_with<K: AsRef<str>>(
     path: &Path,
-    edits: &[(String, toml::Value)],
+    edits: &[(K, toml::Value)],
 ) -> Result<Scenario, LoadError> {
     let sc = load_scenario(path)?;
     if edits.is_empty() {
@@ -253,9 +253,10 @@ pub fn load_scenario_with(
         reason: crate::error::first_line(e.message()),
     })?;
     for (key, value) in edits {
+        let key = key.as_ref();
         crate::edit::set(&mut doc, key, value.clone()).map_err(|reason| LoadError::Field {
             file: sc.file.clone(),
-            field: key.clone(),
+            field: key.to_string(),
             reason,
         })?;
     }
